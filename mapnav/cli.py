@@ -1,0 +1,71 @@
+"""The `mapnav` command line: a thin layer over library calls.
+
+Each command lives in `mapnav/commands/<name>.py` and registers itself on the Typer app. Bad input
+raises `MapnavError`, which becomes one line on stderr and exit code 2 (no traceback).
+"""
+
+from __future__ import annotations
+
+import importlib
+import sys
+
+import typer
+
+from mapnav.errors import MapnavError
+
+COMMANDS = ("worlds", "show", "goto", "ground", "datagen", "train", "bench", "eval", "replay")
+
+app = typer.Typer(
+    name="mapnav",
+    help="Language-guided navigation: RoboMAP heatmaps -> costmap -> OMPL -> a diff-drive robot in PyBullet.",
+    add_completion=False,
+    no_args_is_help=True,
+    pretty_exceptions_enable=False,
+)
+
+
+def _register_commands() -> None:
+    for name in COMMANDS:
+        try:
+            module = importlib.import_module(f"mapnav.commands.{name}")
+        except ModuleNotFoundError as exc:
+            if exc.name == f"mapnav.commands.{name}":
+                continue  # command not built yet
+            raise
+        module.register(app)
+
+
+_register_commands()
+
+
+def fail(message: str, code: int = 2) -> None:
+    """Print one line to stderr and exit."""
+    print(f"mapnav: error: {' '.join(str(message).split())}", file=sys.stderr)
+    raise SystemExit(code)
+
+
+def main(argv: list[str] | None = None) -> None:
+    try:
+        app(args=argv, standalone_mode=False)
+    except MapnavError as exc:
+        fail(str(exc), exc.exit_code)
+    except SystemExit:
+        raise
+    except KeyboardInterrupt:
+        print("mapnav: interrupted", file=sys.stderr)
+        raise SystemExit(130) from None
+    except Exception as exc:  # click's usage errors carry their own exit code
+        import click
+
+        if isinstance(exc, click.exceptions.Abort):
+            print("mapnav: interrupted", file=sys.stderr)
+            raise SystemExit(130) from None
+        if isinstance(exc, click.ClickException):
+            fail(exc.format_message(), 2)
+        raise
+    else:
+        return None
+
+
+if __name__ == "__main__":
+    main()

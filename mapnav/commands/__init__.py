@@ -1,0 +1,1 @@
+"""One module per CLI command; each defines `register(app)` and keeps heavy imports inside the command."""

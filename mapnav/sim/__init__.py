@@ -1,0 +1,1 @@
+"""Simulation: world descriptions, the differential-drive robot, its camera, and scene building."""

@@ -35,3 +35,41 @@ class Frame:
     def hit(self) -> np.ndarray:
         """bool [H, W]: pixels where the ray hit geometry within the depth range."""
         return self.depth < self.far * 0.999
+
+    def rays_cam(self) -> np.ndarray:
+        """float64 [H, W, 3]: per-pixel ray directions in the camera frame, scaled so z = 1."""
+        h, w = self.shape
+        u, v = np.meshgrid(np.arange(w) + 0.5, np.arange(h) + 0.5)  # pixel centres
+        fx, fy, cx, cy = self.K[0, 0], self.K[1, 1], self.K[0, 2], self.K[1, 2]
+        return np.stack([(u - cx) / fx, (v - cy) / fy, np.ones_like(u)], axis=-1)
+
+    def points_world(self) -> np.ndarray:
+        """float64 [H, W, 3]: the world point each pixel sees (depth * ray, to world). Misses are at `far`."""
+        p_cam = self.rays_cam() * self.depth[..., None].astype(np.float64)
+        R, t = self.T_world_cam[:3, :3], self.T_world_cam[:3, 3]
+        return p_cam @ R.T + t
+
+    def ground_points(self) -> tuple[np.ndarray, np.ndarray]:
+        """Each pixel's ray intersected with the ground plane z = 0.
+
+        Returns (xy_world float64 [H, W, 2], valid bool [H, W]); rays that point at or above the
+        horizon never meet the ground and are invalid. Used for pixels that hit nothing (sky, beyond
+        the depth range), so "in the distance" still lands somewhere.
+        """
+        d_world = self.rays_cam() @ self.T_world_cam[:3, :3].T  # [H, W, 3]
+        origin = self.T_world_cam[:3, 3]
+        dz = d_world[..., 2]
+        valid = dz < -1e-6
+        s = np.where(valid, -origin[2] / np.where(valid, dz, -1.0), 0.0)
+        xy = origin[:2] + d_world[..., :2] * s[..., None]
+        return xy, valid
+
+    def project(self, xyz_world: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """World points [N, 3] -> (uv_pixel float [N, 2], z_cam [N]); z_cam <= 0 is behind the camera."""
+        T_cam_world = np.linalg.inv(self.T_world_cam)
+        p = np.asarray(xyz_world, dtype=np.float64) @ T_cam_world[:3, :3].T + T_cam_world[:3, 3]
+        z = p[:, 2]
+        zs = np.where(np.abs(z) < 1e-9, 1e-9, z)
+        u = self.K[0, 0] * p[:, 0] / zs + self.K[0, 2]
+        v = self.K[1, 1] * p[:, 1] / zs + self.K[1, 2]
+        return np.stack([u, v], axis=1), z

@@ -1,0 +1,1 @@
+"""RoboMAP: f(image, instruction) -> dense affordance heatmap (backbone + Adaptive Heatmap Decoder)."""

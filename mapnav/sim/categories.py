@@ -47,7 +47,7 @@ CATEGORIES: dict[str, Category] = {
         Category("sofa", (1.8, 0.8, 0.8), "box", (0.2, 0.3, 0.7), ("indoor",), ("sofa", "couch")),
         Category("plant", (0.45, 0.45, 1.0), "circle", (0.15, 0.6, 0.15), ("indoor",),
                  ("plant", "potted plant", "houseplant")),
-        Category("shelf", (1.0, 0.4, 1.6), "box", (0.85, 0.85, 0.8), ("indoor",),
+        Category("shelf", (1.0, 0.4, 1.6), "box", (0.3, 0.62, 0.62), ("indoor",),
                  ("shelf", "bookshelf", "shelving unit"), plural=("shelves", "bookshelves")),
         Category("box", (0.5, 0.5, 0.5), "box", (0.7, 0.5, 0.3), ("indoor", "outdoor"),
                  ("box", "cardboard box", "crate"), plural=("boxes", "cardboard boxes", "crates")),

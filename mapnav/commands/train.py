@@ -1,0 +1,28 @@
+"""`mapnav train CONFIG.yaml [--resume] [--out DIR]`: train RoboMAP on `mapnav datagen` shards.
+
+The config is a typed YAML file (see configs/train/sim-small.yaml; unknown keys are an error).
+`--resume` continues exactly from OUT/last.safetensors; `--out` overrides the config's output directory.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import typer
+
+
+def register(app: typer.Typer) -> None:
+    @app.command("train")
+    def train_cmd(
+        config: Path = typer.Argument(..., help="training config YAML, e.g. configs/train/sim-small.yaml"),
+        resume: bool = typer.Option(False, "--resume", help="continue from the last checkpoint in OUT"),
+        out: Path = typer.Option(None, "--out", help="output directory (overrides the config's `out`)"),
+    ) -> None:
+        """Train the RoboMAP grounding model; checkpoints and metrics go to OUT."""
+        import json
+
+        from mapnav.robomap.train import load_train_config, train
+
+        cfg = load_train_config(config, out=out)
+        metrics = train(cfg, resume=resume)
+        typer.echo(json.dumps({"out": str(cfg.out), **metrics}))

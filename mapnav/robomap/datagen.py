@@ -1,0 +1,283 @@
+"""Training and benchmark data for RoboMAP from the simulator: `mapnav datagen`.
+
+For each generated world (`random-indoor` / `random-outdoor`, seeded) the robot is put at random free
+poses facing its objects; each camera frame gets several instructions. Every instruction comes from a
+structured goal spec (mapnav.tasks) phrased with the training templates (or the held-out ones for
+benchmark data), and its target is made by the synthesis path that fits the label, as the paper does:
+- free-space and relation regions (between, near, left/right/front/behind, free_space_in) -> mask
+  (the region's visible pixels, `region_mask`);
+- object references (at, nearest, farthest) -> box of the object's segmentation mask (several visible
+  instances of "the chair" -> the mask of all of them: any is right);
+- path following (along) -> points on the path ahead, in the image;
+- instructions naming something absent (an absent noun, or a category not in view) -> an empty
+  heatmap, so a low peak means "not here".
+The frame is the "start view" of every instruction made for it (egocentric relations).
+
+Deterministic per seed: a world's samples depend only on (generator, world seed). Shards are written
+by the parent process in order; a rerun skips shards already in the manifest (resumable).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from mapnav.errors import MapnavError
+
+MIN_OBJECT_PIXELS = 150  # an object counts as "in view" above this many pixels (of 224 x 224)
+MIN_REGION_PIXELS = 60  # a region label needs at least this many visible pixels
+HELDOUT_SEED_BASE = 1_000_000  # held-out (benchmark/eval) worlds use seeds from here; training never does
+
+MASK_RELATIONS = ("between", "near", "left_of", "right_of", "in_front_of", "behind", "free_space_in")
+BOX_RELATIONS = ("at", "nearest", "farthest")
+
+
+@dataclass(frozen=True)
+class DatagenConfig:
+    worlds: int = 200  # worlds per generator
+    views_per_world: int = 24
+    samples_per_view: int = 4
+    absent_fraction: float = 0.18  # share of samples that name something absent / not in view
+    seed_base: int = 0  # world seeds seed_base .. seed_base + worlds - 1
+    phrasing_split: str = "train"  # "train" for training data, "heldout" for the benchmark
+    worlds_per_shard: int = 8
+    split: str = "train"  # the manifest split the shards are written to ("train" or "val")
+
+
+def _free_pose(rng: np.random.Generator, world, tries: int = 200):
+    """A free robot pose facing one of the world's objects (with noise), or None."""
+    from mapnav.geometry import Pose2D
+
+    x0, y0, x1, y1 = world.bounds
+    solid = list(world.objects)
+    for _ in range(tries):
+        x, y = rng.uniform(x0 + 0.5, x1 - 0.5), rng.uniform(y0 + 0.5, y1 - 0.5)
+        if not world.is_free(x, y):
+            continue
+        if solid and rng.random() < 0.85:
+            o = solid[int(rng.integers(len(solid)))]
+            d = math.hypot(o.xy[0] - x, o.xy[1] - y)
+            if d < 1.0 or d > (8.0 if world.kind == "indoor" else 25.0):
+                continue
+            yaw = math.atan2(o.xy[1] - y, o.xy[0] - x) + rng.normal(0.0, 0.25)
+        else:
+            yaw = rng.uniform(-math.pi, math.pi)
+        return Pose2D(float(x), float(y), float(yaw))
+    return None
+
+
+def _visible_objects(frame, world) -> dict[str, int]:
+    """object id -> visible pixel count, for objects above MIN_OBJECT_PIXELS."""
+    ids, counts = np.unique(frame.seg[frame.seg >= 0], return_counts=True)
+    names = frame.body_names
+    known = {o.id for o in world.objects}
+    return {names[int(b)]: int(c) for b, c in zip(ids, counts)
+            if names.get(int(b)) in known and c >= MIN_OBJECT_PIXELS}
+
+
+def _candidate_specs(world, visible: dict[str, int], frame) -> dict[str, list]:
+    """relation -> goal specs that make sense for this view (their objects are visible)."""
+    from mapnav.tasks.spec import GoalSpec
+
+    by_cat: dict[str, list[str]] = {}
+    for oid in visible:
+        by_cat.setdefault(world.object(oid).category, []).append(oid)
+    out: dict[str, list] = {r: [] for r in MASK_RELATIONS + BOX_RELATIONS + ("along",)}
+    solid_cats = [c for c in by_cat if not world.objects_of(c)[0].flat]
+    for cat in solid_cats:
+        out["at"].append(GoalSpec(relation="at", objects=[cat]))
+        out["near"].append(GoalSpec(relation="near", objects=[cat]))
+        if len(world.objects_of(cat)) == 1:  # sides of a unique object are unambiguous
+            for rel in ("left_of", "right_of", "in_front_of", "behind"):
+                out[rel].append(GoalSpec(relation=rel, objects=[cat]))
+        if len(by_cat[cat]) >= 2:
+            out["nearest"].append(GoalSpec(relation="nearest", objects=[cat]))
+            out["farthest"].append(GoalSpec(relation="farthest", objects=[cat]))
+            if len(world.objects_of(cat)) == 2:
+                out["between"].append(GoalSpec(relation="between", objects=[cat, cat]))
+    uniq = [c for c in solid_cats if len(world.objects_of(c)) == 1]
+    for i, a in enumerate(uniq):
+        for b in uniq[i + 1:]:
+            out["between"].append(GoalSpec(relation="between", objects=[a, b]))
+    for cat in by_cat:
+        if world.objects_of(cat)[0].flat:
+            out["free_space_in"].append(GoalSpec(relation="free_space_in", objects=[cat]))
+    if world.paths:
+        on_ground = frame.hit
+        if on_ground.any():
+            for d in (2.0, 3.0, 4.0, 5.0, None):
+                out["along"].append(GoalSpec(relation="along", objects=["path"], distance=d))
+    return {r: s for r, s in out.items() if s}
+
+
+def _absent_spec(rng: np.random.Generator, world, visible_cats: set[str]):
+    """A spec naming something not in view: an absent noun or a category this view does not show."""
+    from mapnav.sim.categories import ABSENT_NOUNS, CATEGORIES
+    from mapnav.tasks.spec import GoalSpec
+
+    if rng.random() < 0.5:
+        noun = ABSENT_NOUNS[int(rng.integers(len(ABSENT_NOUNS)))].replace(" ", "_")
+        return GoalSpec(relation="at", objects=[noun])
+    pool = [c for c, cat in CATEGORIES.items() if c not in visible_cats and not cat.flat]
+    cat = pool[int(rng.integers(len(pool)))]
+    rel = ["at", "near", "at"][int(rng.integers(3))]
+    return GoalSpec(relation=rel, objects=[cat])
+
+
+def _path_points(region, world, frame) -> np.ndarray | None:
+    """Points label for `along`: the target point and the path centreline leading to it, in pixels."""
+    from shapely.geometry import Point
+
+    if region.target_xy is None or not region.objects:
+        return None
+    path = next(p for p in world.paths if p.id == region.objects[0])
+    line = path.line()
+    s_goal = float(line.project(Point(*region.target_xy)))
+    pts = [line.interpolate(s_goal)]
+    xyz = np.array([[p.x, p.y, 0.0] for p in pts])
+    uv, z = frame.project(xyz)
+    h, w = frame.shape
+    ok = (z > 0) & (uv[:, 0] >= 0) & (uv[:, 0] < w) & (uv[:, 1] >= 0) & (uv[:, 1] < h)
+    if not ok.all():
+        return None
+    # The target must be seen, not hidden behind an object: its depth matches the pixel's depth.
+    u, v = int(uv[0, 0]), int(uv[0, 1])
+    if abs(float(frame.depth[v, u]) - float(z[0])) > 0.25:
+        return None
+    return uv[ok].astype(np.float32)
+
+
+def world_samples(generator: str, seed: int, cfg: DatagenConfig):
+    """(rgb uint8 [F, 224, 224, 3], list[Sample]) for one generated world; deterministic per seed."""
+    from mapnav.robomap.dataset import KIND_BOX, KIND_EMPTY, KIND_MASK, KIND_POINTS, Sample
+    from mapnav.sim.env import SimEnv
+    from mapnav.sim.generators import GENERATORS
+    from mapnav.tasks.masks import object_pixels, region_mask
+    from mapnav.tasks.phrasings import phrase
+    from mapnav.tasks.regions import evaluate
+
+    world = GENERATORS[generator](seed)
+    rng = np.random.default_rng([seed, 0 if generator.endswith("indoor") else 1, 7])
+    frames: list[np.ndarray] = []
+    samples: list[Sample] = []
+    with SimEnv(world) as env:
+        for _ in range(cfg.views_per_world):
+            pose = _free_pose(rng, world)
+            if pose is None:
+                break
+            env.reset(pose)
+            frame = env.observe()
+            visible = _visible_objects(frame, world)
+            specs = _candidate_specs(world, visible, frame)
+            fi = len(frames)
+            made = 0
+            for _ in range(cfg.samples_per_view * 3):  # a few tries per wanted sample
+                if made >= cfg.samples_per_view:
+                    break
+                absent = not specs or rng.random() < cfg.absent_fraction
+                if absent:
+                    spec = _absent_spec(rng, world, {world.object(o).category for o in visible})
+                else:
+                    rel = list(specs)[int(rng.integers(len(specs)))]
+                    spec = specs[rel][int(rng.integers(len(specs[rel])))]
+                text = phrase(spec, rng, cfg.phrasing_split)
+                region = evaluate(spec, world, pose)
+                if absent or not region.present:
+                    eval_mask = region_mask(region, frame) if region.present else np.zeros(frame.shape, bool)
+                    if eval_mask.any():
+                        continue  # "not in view" must really be out of view
+                    samples.append(Sample(fi, text, "absent", KIND_EMPTY, eval_mask, world_seed=seed))
+                    made += 1
+                    continue
+                eval_mask = region_mask(region, frame)
+                if eval_mask.sum() < MIN_REGION_PIXELS:
+                    continue
+                if spec.relation in BOX_RELATIONS:
+                    seen = [a for a in region.anchors if a in visible]
+                    if not seen:
+                        continue
+                    if len(seen) == 1:
+                        from mapnav.tasks.masks import object_box
+
+                        box = object_box(frame, seen[0])
+                        s = Sample(fi, text, spec.relation, KIND_BOX, eval_mask, box=box, world_seed=seed)
+                    else:
+                        s = Sample(fi, text, spec.relation, KIND_MASK, eval_mask,
+                                   mask=object_pixels(frame, seen), world_seed=seed)
+                elif spec.relation == "along":
+                    pts = _path_points(region, world, frame)
+                    if pts is None:
+                        continue
+                    s = Sample(fi, text, spec.relation, KIND_POINTS, eval_mask, points=pts, world_seed=seed)
+                else:
+                    s = Sample(fi, text, spec.relation, KIND_MASK, eval_mask, mask=eval_mask, world_seed=seed)
+                samples.append(s)
+                made += 1
+            if made:
+                frames.append(frame.rgb)
+            else:
+                samples = [s for s in samples if s.frame_index != fi]
+    rgb = np.stack(frames) if frames else np.zeros((0, 224, 224, 3), np.uint8)
+    return rgb, samples
+
+
+def _shard_job(args):
+    shard_index, jobs, cfg = args
+    from mapnav.robomap.dataset import Sample
+
+    rgbs, samples = [], []
+    for generator, seed in jobs:
+        rgb, ss = world_samples(generator, seed, cfg)
+        offset = sum(len(r) for r in rgbs)
+        rgbs.append(rgb)
+        samples += [Sample(**{**s.__dict__, "frame_index": s.frame_index + offset}) for s in ss]
+    return shard_index, np.concatenate(rgbs), samples
+
+
+def generate(out_dir: str | Path, cfg: DatagenConfig, workers: int = 2, progress: bool = True) -> dict:
+    """Write shards of `cfg` into out_dir (resumable). Returns counts."""
+    import multiprocessing as mp
+
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
+
+    from mapnav.robomap.dataset import MANIFEST, write_shard
+
+    out = Path(out_dir)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise MapnavError(f"cannot create output directory {out}: {exc.strerror}") from None
+    done = set()
+    if (out / MANIFEST).is_file():
+        import json
+
+        done = {e["file"] for e in json.loads((out / MANIFEST).read_text())["shards"]}
+    worlds = [(g, cfg.seed_base + i) for i in range(cfg.worlds) for g in ("random-indoor", "random-outdoor")]
+    per = cfg.worlds_per_shard
+    shards = [(k, worlds[i:i + per], cfg) for k, i in enumerate(range(0, len(worlds), per))]
+    todo = [s for s in shards if f"shard_{s[0]:05d}.npz" not in done]
+    counts = {"shards": len(shards), "skipped": len(shards) - len(todo), "frames": 0, "samples": 0}
+    t0 = time.time()
+    columns = [TextColumn("datagen"), BarColumn(), MofNCompleteColumn(), TextColumn("shards"),
+               TimeElapsedColumn(), TextColumn("ETA"), TimeRemainingColumn()]
+    with Progress(*columns, disable=not progress) as bar:
+        task = bar.add_task("datagen", total=len(shards), completed=counts["skipped"])
+        ctx = mp.get_context("spawn")
+        pool = ctx.Pool(workers) if workers > 1 else None
+        try:
+            it = pool.imap(_shard_job, todo) if pool else map(_shard_job, todo)
+            for shard_index, rgb, samples in it:
+                if samples:
+                    write_shard(out, shard_index, rgb, samples, split=cfg.split)
+                counts["frames"] += len(rgb)
+                counts["samples"] += len(samples)
+                bar.advance(task)
+        finally:
+            if pool:
+                pool.terminate()
+    counts["seconds"] = round(time.time() - t0, 1)
+    return counts

@@ -1,0 +1,99 @@
+"""The user-facing RoboMAP grounders: numpy uint8 image + instruction in, `Heatmap` out (SamPredictor style).
+
+`robomap`: the learned model. Any image size is resized to 224 x 224 for the model and the heatmap is
+resized back to the input's H x W. Text embeddings are cached per instruction; inference runs under
+torch.inference_mode on 2 threads.
+`point`: the same model collapsed to its argmax, a single small Gaussian (sigma = POINT_SIGMA at 224 px)
+at the peak scaled to the peak's value: the paper's points baseline, with the same confidence.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from mapnav.errors import MapnavError
+from mapnav.grounding import Heatmap, register_grounder, validate_instruction
+
+SHIPPED_WEIGHTS = Path(__file__).parent / "weights" / "robomap-sim-small.safetensors"
+MODEL_SIZE = 224
+
+
+def _check_rgb(rgb: np.ndarray) -> np.ndarray:
+    rgb = np.asarray(rgb)
+    if rgb.dtype != np.uint8 or rgb.ndim != 3 or rgb.shape[2] != 3 or min(rgb.shape[:2]) < 2:
+        raise MapnavError(f"the grounder needs a uint8 [H, W, 3] image, got {rgb.dtype} {rgb.shape}")
+    return rgb
+
+
+@register_grounder("robomap")
+class RobomapGrounder:
+    name = "robomap"
+
+    def __init__(self, weights: Path | str | None = None, threads: int = 2, text_encoder=None) -> None:
+        import torch
+
+        from mapnav.robomap.model import load_model
+        from mapnav.robomap.text import TextEncoder
+
+        weights = Path(weights) if weights is not None else SHIPPED_WEIGHTS
+        if not weights.is_file():
+            hint = " (run `mapnav train configs/train/sim-small.yaml` to make it)" if weights == SHIPPED_WEIGHTS else ""
+            raise MapnavError(f"RoboMAP weights not found at {weights}{hint}")
+        torch.set_num_threads(threads)
+        self.model, self.checkpoint = load_model(weights)
+        self.text = text_encoder or TextEncoder()
+        self._emb: dict[str, "torch.Tensor"] = {}
+
+    def _text_embedding(self, instruction: str):
+        import torch
+
+        if instruction not in self._emb:
+            self._emb[instruction] = torch.from_numpy(self.text.encode([instruction]))  # [1, 384]
+        return self._emb[instruction]
+
+    def heatmap_224(self, rgb: np.ndarray, instruction: str) -> np.ndarray:
+        """float32 [224, 224] in [0, 1] for an image already (or to be) resized to the model's size."""
+        import cv2
+        import torch
+
+        rgb = _check_rgb(rgb)
+        text = validate_instruction(instruction)
+        if rgb.shape[:2] != (MODEL_SIZE, MODEL_SIZE):
+            rgb = cv2.resize(rgb, (MODEL_SIZE, MODEL_SIZE), interpolation=cv2.INTER_AREA)
+        with torch.inference_mode():
+            img = torch.from_numpy(np.ascontiguousarray(rgb.transpose(2, 0, 1)))[None]  # [1, 3, 224, 224]
+            logits = self.model(self.model.normalise(img), self._text_embedding(text))
+            return self.model.heatmap(logits)[0, 0].numpy().astype(np.float32)
+
+    def predict(self, rgb: np.ndarray, instruction: str) -> Heatmap:
+        rgb = _check_rgb(rgb)
+        heat = self.heatmap_224(rgb, instruction)
+        return Heatmap(_resize_back(heat, rgb.shape[:2]))
+
+
+def _resize_back(heat: np.ndarray, hw: tuple[int, int]) -> np.ndarray:
+    import cv2
+
+    if heat.shape == tuple(hw):
+        return heat
+    return np.clip(cv2.resize(heat, (hw[1], hw[0]), interpolation=cv2.INTER_LINEAR), 0.0, 1.0).astype(np.float32)
+
+
+@register_grounder("point")
+class PointGrounder:
+    """The learned model's argmax only: one sharp Gaussian of height = the peak value."""
+
+    name = "point"
+
+    def __init__(self, weights: Path | str | None = None, threads: int = 2, text_encoder=None) -> None:
+        self.inner = RobomapGrounder(weights=weights, threads=threads, text_encoder=text_encoder)
+
+    def predict(self, rgb: np.ndarray, instruction: str) -> Heatmap:
+        from mapnav.robomap.synthesis import point_heatmap
+
+        rgb = _check_rgb(rgb)
+        peak = Heatmap(self.inner.heatmap_224(rgb, instruction)).peak
+        single = point_heatmap(np.array([[peak.u + 0.5, peak.v + 0.5]]), (MODEL_SIZE, MODEL_SIZE)) * peak.value
+        return Heatmap(_resize_back(single.astype(np.float32), rgb.shape[:2]))

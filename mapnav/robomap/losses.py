@@ -1,0 +1,50 @@
+"""Training losses on logits [B, 1, 224, 224] against target heatmaps [B, 1, 224, 224] in [0, 1], by name.
+
+- `bce` (the paper): mean over pixels of BCE(sigmoid(logit), M*).
+- `softmax_ce` (the public code): spatial-softmax cross-entropy over all 224*224 pixels against the
+  target normalised to a distribution, -sum_u (M*(u) / sum M*) log softmax(logits)(u), plus a BCE term.
+  An all-zero (absent) target has no distribution, so its CE is undefined: such samples get the BCE term
+  only (which pushes every pixel, hence the peak, towards 0 = refuse). The BCE term (weight `bce_weight`)
+  is kept for every sample so sigmoid(logits) stays a calibrated confidence; softmax CE alone is shift
+  invariant and says nothing about the peak's absolute value.
+"""
+
+from __future__ import annotations
+
+from typing import Callable
+
+import torch
+import torch.nn.functional as F
+
+from mapnav.errors import MapnavError
+
+
+def bce_loss(logits: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
+    return F.binary_cross_entropy_with_logits(logits.float(), target.float())
+
+
+def softmax_ce_loss(logits: torch.Tensor, target: torch.Tensor, bce_weight: float = 1.0) -> torch.Tensor:
+    b = logits.shape[0]
+    flat_logits = logits.float().reshape(b, -1)  # [B, H*W]
+    flat_target = target.float().reshape(b, -1)
+    mass = flat_target.sum(dim=1)  # [B]
+    present = mass > 1e-6
+    bce = F.binary_cross_entropy_with_logits(flat_logits, flat_target, reduction="none").mean(dim=1)  # [B]
+    loss = bce_weight * bce
+    if present.any():
+        dist = flat_target[present] / mass[present, None]
+        ce = -(dist * F.log_softmax(flat_logits[present], dim=1)).sum(dim=1)
+        loss = loss + torch.zeros_like(loss).masked_scatter(present, ce)
+    return loss.mean()
+
+
+LOSSES: dict[str, Callable[[torch.Tensor, torch.Tensor], torch.Tensor]] = {
+    "bce": bce_loss,
+    "softmax_ce": softmax_ce_loss,
+}
+
+
+def get_loss(name: str) -> Callable[[torch.Tensor, torch.Tensor], torch.Tensor]:
+    if name not in LOSSES:
+        raise MapnavError(f"unknown loss {name!r}; valid losses: {', '.join(sorted(LOSSES))}")
+    return LOSSES[name]

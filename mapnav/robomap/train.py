@@ -1,0 +1,274 @@
+"""Training RoboMAP on `mapnav datagen` shards: the paper's recipe scaled to a 2-core CPU.
+
+AdamW (0.9, 0.999), weight decay 0.1 on weights (not norms/biases), linear warm-up then cosine decay,
+frozen text encoder (one embedding per distinct text, computed once), photometric augmentation only,
+bf16 autocast on CUDA only (fp32 on CPU). Checkpoints in OUT/: last.safetensors + last.json (model,
+fp32), last.optim.safetensors (AdamW moments) and state.json (step); `resume=True` continues exactly:
+the sample order and the augmentation noise are functions of (seed, step), not of process history.
+Validation: peak-in-region accuracy on the `val` split (present: argmax pixel inside the eval mask;
+absent: peak < refuse_threshold).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+from pathlib import Path
+from typing import Literal
+
+import numpy as np
+import torch
+import yaml
+from pydantic import BaseModel, ConfigDict, ValidationError, field_validator
+
+from mapnav.errors import MapnavError
+
+DEFAULT_SHIP = Path(__file__).parent / "weights" / "robomap-sim-small.safetensors"
+
+
+class TrainConfig(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    data: Path
+    model: str = "sim-small"
+    decoder: str | None = None  # override the model's decoder (ablation)
+    fusion: Literal["film", "attention", "film_attention"] | None = None
+    loss: Literal["bce", "softmax_ce"] = "bce"
+    steps: int = 2000
+    batch_size: int = 16
+    lr: float = 2e-3
+    warmup_steps: int = 100
+    min_lr_ratio: float = 0.02
+    weight_decay: float = 0.1
+    augment_strength: float = 1.0
+    seed: int = 0
+    val_every: int = 500
+    val_samples: int = 512
+    checkpoint_every: int = 250
+    refuse_threshold: float = 0.5
+    out: Path = Path("runs/sim-small")
+    ship: Path | None = None  # where the final fp16 model goes (None: OUT/final.safetensors only)
+
+    @field_validator("steps", "batch_size", "val_every", "checkpoint_every", "val_samples")
+    @classmethod
+    def _positive(cls, v: int) -> int:
+        if v <= 0:
+            raise ValueError("must be positive")
+        return v
+
+
+def load_train_config(path: Path, **overrides) -> TrainConfig:
+    path = Path(path)
+    if not path.is_file():
+        raise MapnavError(f"training config not found: {path}")
+    try:
+        raw = yaml.safe_load(path.read_text()) or {}
+    except yaml.YAMLError as exc:
+        raise MapnavError(f"{path} is not valid YAML: {exc}") from exc
+    if not isinstance(raw, dict):
+        raise MapnavError(f"{path} must be a mapping of training settings")
+    raw.update({k: v for k, v in overrides.items() if v is not None})
+    try:
+        cfg = TrainConfig(**raw)
+    except ValidationError as exc:
+        err = exc.errors()[0]
+        field = ".".join(str(x) for x in err["loc"]) or "(root)"
+        raise MapnavError(f"{path}: field {field!r}: {err['msg']}") from exc
+    return cfg  # relative paths (data, out, ship) are relative to the working directory
+
+
+def lr_at(step: int, cfg: TrainConfig) -> float:
+    """Linear warm-up to cfg.lr over warmup_steps, then cosine decay to lr * min_lr_ratio at cfg.steps."""
+    if step < cfg.warmup_steps:
+        return cfg.lr * (step + 1) / cfg.warmup_steps
+    t = (step - cfg.warmup_steps) / max(1, cfg.steps - cfg.warmup_steps)
+    return cfg.lr * (cfg.min_lr_ratio + (1 - cfg.min_lr_ratio) * 0.5 * (1 + math.cos(math.pi * min(t, 1.0))))
+
+
+def build_from_config(cfg: TrainConfig):
+    from dataclasses import replace
+
+    from mapnav.robomap.model import build_model, model_config
+
+    mc = model_config(cfg.model)
+    if cfg.decoder is not None:
+        mc = replace(mc, decoder=replace(mc.decoder, name=cfg.decoder))
+    if cfg.fusion is not None:
+        mc = replace(mc, backbone=replace(mc.backbone, fusion=cfg.fusion))
+    return build_model(mc)
+
+
+def make_optimizer(model: torch.nn.Module, cfg: TrainConfig) -> torch.optim.AdamW:
+    decay = [p for p in model.parameters() if p.ndim >= 2]
+    no_decay = [p for p in model.parameters() if p.ndim < 2]
+    return torch.optim.AdamW([{"params": decay, "weight_decay": cfg.weight_decay},
+                              {"params": no_decay, "weight_decay": 0.0}], lr=cfg.lr, betas=(0.9, 0.999))
+
+
+def save_optimizer(opt: torch.optim.Optimizer, path: Path) -> None:
+    from safetensors.torch import save_file
+
+    tensors = {}
+    for idx, st in opt.state_dict()["state"].items():
+        for k, v in st.items():
+            tensors[f"{idx}.{k}"] = torch.as_tensor(v).detach().cpu().contiguous()
+    tmp = path.with_suffix(".tmp")
+    save_file(tensors, str(tmp))
+    tmp.replace(path)
+
+
+def load_optimizer(opt: torch.optim.Optimizer, path: Path) -> None:
+    from mapnav.robomap.model import read_safetensors
+
+    tensors = read_safetensors(path)
+    sd = opt.state_dict()
+    state: dict[int, dict[str, torch.Tensor]] = {}
+    for key, v in tensors.items():
+        idx, name = key.split(".", 1)
+        state.setdefault(int(idx), {})[name] = v
+    sd["state"] = state
+    opt.load_state_dict(sd)
+
+
+def sample_indices(step: int, batch: int, n: int, order_of) -> np.ndarray:
+    """Dataset indices of batch `step`: positions step*batch ... in the concatenated per-epoch orders."""
+    pos = np.arange(step * batch, (step + 1) * batch)
+    return np.array([order_of(int(p // n))[int(p % n)] for p in pos])
+
+
+def collate(ds, indices) -> dict[str, torch.Tensor]:
+    items = [ds[int(i)] for i in indices]
+    return {k: torch.stack([it[k] for it in items]) for k in items[0]}
+
+
+@torch.inference_mode()
+def evaluate(model, ds, text_emb: torch.Tensor, cfg: TrainConfig, device: str = "cpu") -> dict[str, float]:
+    """Peak-in-region accuracy: present -> argmax in eval mask; absent -> peak < refuse_threshold."""
+    model.eval()
+    n = min(len(ds), cfg.val_samples)
+    idx = np.linspace(0, len(ds) - 1, n).round().astype(int)
+    hits = {"present": [0, 0], "absent": [0, 0]}
+    for lo in range(0, n, 32):
+        b = collate(ds, idx[lo: lo + 32])
+        logits = model(model.normalise(b["rgb"].to(device)), text_emb[b["text_id"]].to(device))
+        heat = model.heatmap(logits)[:, 0].cpu()  # [B, 224, 224]
+        flat = heat.flatten(1)
+        peak, arg = flat.max(dim=1)
+        for i in range(len(peak)):
+            if int(b["kind"][i]) == 0:
+                hits["absent"][0] += bool(peak[i] < cfg.refuse_threshold)
+                hits["absent"][1] += 1
+            else:
+                hits["present"][0] += bool(b["eval_mask"][i].flatten()[arg[i]])
+                hits["present"][1] += 1
+    model.train()
+    total = sum(h[1] for h in hits.values())
+    out = {"val_acc": sum(h[0] for h in hits.values()) / max(total, 1)}
+    for k, (ok, cnt) in hits.items():
+        out[f"val_acc_{k}"] = ok / cnt if cnt else float("nan")
+    return out
+
+
+def train(cfg: TrainConfig, resume: bool = False, progress: bool = True, until: int | None = None,
+          text_encoder=None) -> dict[str, float]:
+    """Run (or continue) training; returns the final metrics. Writes checkpoints to cfg.out.
+
+    `until` stops (with a checkpoint) after that many steps of the cfg.steps schedule: a time-boxed
+    session that a later `resume=True` continues as if never interrupted.
+    """
+    from mapnav.robomap.dataset import GroundingDataset, photometric_augment
+    from mapnav.robomap.losses import get_loss
+    from mapnav.robomap.model import load_model, save_model
+    from mapnav.robomap.text import TextEncoder
+
+    torch.set_num_threads(2)
+    device = "cuda" if torch.cuda.is_available() else "cpu"
+    torch.manual_seed(cfg.seed)
+    out = Path(cfg.out)
+    out.mkdir(parents=True, exist_ok=True)
+    ds = GroundingDataset(cfg.data, "train")
+    try:
+        val = GroundingDataset(cfg.data, "val")
+    except MapnavError:
+        val = None
+    encoder = text_encoder or TextEncoder()
+    text_emb = torch.from_numpy(encoder.encode(ds.texts))  # [T, 384]
+    val_emb = torch.from_numpy(encoder.encode(val.texts)) if val is not None else None
+    loss_fn = get_loss(cfg.loss)
+
+    model = build_from_config(cfg)
+    opt = make_optimizer(model, cfg)
+    start = 0
+    last = out / "last.safetensors"
+    if resume:
+        if not (out / "state.json").is_file():
+            raise MapnavError(f"nothing to resume in {out}: no state.json (train without --resume first)")
+        loaded, _ = load_model(last)
+        model.load_state_dict(loaded.state_dict())
+        load_optimizer(opt, out / "last.optim.safetensors")
+        start = int(json.loads((out / "state.json").read_text())["step"])
+    model.to(device).train()
+
+    orders: dict[int, np.ndarray] = {}
+
+    def order_of(epoch: int) -> np.ndarray:
+        if epoch not in orders:
+            orders[epoch] = ds.epoch_order(cfg.seed, epoch)
+        return orders[epoch]
+
+    def checkpoint(step: int) -> None:
+        save_model(model, last, half=False, meta={"step": step})
+        save_optimizer(opt, out / "last.optim.safetensors")
+        (out / "state.json").write_text(json.dumps({"step": step, "config": cfg.model_dump(mode="json")}))
+
+    metrics: dict[str, float] = {}
+    log = open(out / "metrics.jsonl", "a")
+    bar = None
+    if progress:
+        from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
+
+        bar = Progress(TextColumn("train"), BarColumn(), TextColumn("{task.completed}/{task.total}"),
+                       TextColumn("loss {task.fields[loss]:.4f}"), TimeElapsedColumn(), TimeRemainingColumn())
+        task = bar.add_task("train", total=cfg.steps, completed=start, loss=float("nan"))
+        bar.start()
+    t0, ema = time.perf_counter(), None
+    stop = cfg.steps if until is None else min(int(until), cfg.steps)
+    try:
+        for step in range(start, stop):
+            for g in opt.param_groups:
+                g["lr"] = lr_at(step, cfg)
+            gen = torch.Generator().manual_seed(cfg.seed * 1_000_003 + step)
+            batch = collate(ds, sample_indices(step, cfg.batch_size, len(ds), order_of))
+            images = model.normalise(photometric_augment(batch["rgb"], gen, cfg.augment_strength).to(device))
+            with torch.autocast("cuda", dtype=torch.bfloat16, enabled=device == "cuda"):
+                logits = model(images, text_emb[batch["text_id"]].to(device))
+            loss = loss_fn(logits, batch["target"].to(device))
+            opt.zero_grad(set_to_none=True)
+            loss.backward()
+            opt.step()
+            lv = float(loss.detach())
+            ema = lv if ema is None else 0.95 * ema + 0.05 * lv
+            done = step + 1
+            if bar is not None:
+                bar.update(task, completed=done, loss=ema)
+            record = {"step": done, "loss": lv, "lr": opt.param_groups[0]["lr"]}
+            if val is not None and (done % cfg.val_every == 0 or done == cfg.steps):
+                metrics = evaluate(model, val, val_emb, cfg, device)
+                record.update(metrics)
+            log.write(json.dumps(record) + "\n")
+            if done % cfg.checkpoint_every == 0 or done == stop:
+                checkpoint(done)
+    finally:
+        log.close()
+        if bar is not None:
+            bar.stop()
+    metrics = {"loss_ema": ema if ema is not None else float("nan"), **metrics,
+               "seconds": time.perf_counter() - t0, "steps": stop}
+    if stop < cfg.steps:
+        return metrics
+    model.cpu()
+    save_model(model, out / "final.safetensors", half=True, meta={"train": cfg.model_dump(mode="json"), **metrics})
+    if cfg.ship is not None:
+        save_model(model, Path(cfg.ship), half=True, meta={"train": cfg.model_dump(mode="json"), **metrics})
+    return metrics

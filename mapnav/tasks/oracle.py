@@ -1,0 +1,71 @@
+"""The `oracle` grounder: ground truth from the simulator, shaped like a learned grounder's output.
+
+PRIVILEGED: it reads simulator truth (the world's object poses, the frame's depth and segmentation)
+that a real robot never has. It exists to measure (an upper bound for the navigation stack, with
+grounding taken out of the error budget) and for tests; it is never a default and never stands in
+for the learned model.
+"""
+
+from __future__ import annotations
+
+from typing import Callable
+
+import numpy as np
+
+from mapnav.errors import MapnavError
+from mapnav.geometry import Pose2D
+from mapnav.grounding import Heatmap, register_grounder, validate_instruction
+from mapnav.robomap.synthesis import mask_heatmap
+from mapnav.sim.frame import Frame
+from mapnav.sim.world import World
+from mapnav.tasks.masks import region_mask
+from mapnav.tasks.phrasings import parse
+from mapnav.tasks.regions import Region, evaluate
+from mapnav.tasks.spec import GoalSpec
+
+
+@register_grounder("oracle")
+class OracleGrounder:
+    """Heatmap = mask_heatmap(region_mask(region of the spec, latest frame)); all zeros = refusal.
+
+    `spec` fixes the goal (episodes know it); without it the instruction is parsed with the task
+    templates (`mapnav.tasks.phrasings.parse`). `frame_source()` returns the Frame the rgb came from.
+    """
+
+    name = "oracle"
+
+    def __init__(self, world: World, start: Pose2D, frame_source: Callable[[], Frame],
+                 spec: GoalSpec | None = None) -> None:
+        self.world = world
+        self.start = start
+        self.frame_source = frame_source
+        self.spec = spec
+        self._regions: dict[str, Region] = {}  # spec JSON -> region
+
+    def spec_for(self, instruction: str) -> GoalSpec:
+        if self.spec is not None:
+            return self.spec
+        spec = parse(validate_instruction(instruction))
+        if spec is None:
+            raise MapnavError(
+                f"the oracle grounder only understands the task phrasings (e.g. \"free space between the "
+                f"sweepers\", \"go to the chair\", \"follow the path\"), not {instruction!r}")
+        return spec
+
+    def region_for(self, instruction: str) -> Region:
+        spec = self.spec_for(instruction)
+        key = spec.model_dump_json()
+        if key not in self._regions:
+            self._regions[key] = evaluate(spec, self.world, self.start)
+        return self._regions[key]
+
+    def predict(self, rgb: np.ndarray, instruction: str) -> Heatmap:
+        """rgb: uint8 [H, W, 3] (only its size is used); returns float32 [H, W] in [0, 1]."""
+        region = self.region_for(instruction)
+        mask = region_mask(region, self.frame_source())  # bool [Hf, Wf] in the frame's pixels
+        h, w = np.asarray(rgb).shape[:2]
+        if mask.shape != (h, w):
+            import cv2
+
+            mask = cv2.resize(mask.astype(np.uint8), (w, h), interpolation=cv2.INTER_NEAREST).astype(bool)
+        return Heatmap(mask_heatmap(mask))

@@ -1,0 +1,118 @@
+"""RoboMapModel: forward shape, a few training steps lower the loss, checkpoint round trip and rejection."""
+
+import json
+
+import numpy as np
+import pytest
+import torch
+
+from mapnav.errors import MapnavError
+from mapnav.robomap.backbone import BackboneConfig
+from mapnav.robomap.decoder import DecoderConfig
+from mapnav.robomap.losses import get_loss
+from mapnav.robomap.model import ModelConfig, build_model, load_model, save_model
+
+TINY = ModelConfig(backbone=BackboneConfig(stem_channels=16, channels=32, blocks=1, fusion="film_attention"),
+                   decoder=DecoderConfig(bottleneck=16, cap_hidden=16))
+
+
+def _batch():
+    """Two instructions, two squares: the text must pick the square (left vs right)."""
+    g = torch.Generator().manual_seed(0)
+    img = torch.zeros(4, 3, 224, 224)
+    img[:, 0, 90:130, 20:60] = 1.0  # red square on the left
+    img[:, 2, 90:130, 160:200] = 1.0  # blue square on the right
+    text = torch.randn(2, 384, generator=g)
+    text = (text / text.norm(dim=1, keepdim=True))[torch.tensor([0, 1, 0, 1])]
+    target = torch.zeros(4, 1, 224, 224)
+    target[0::2, 0, 90:130, 20:60] = 1.0
+    target[1::2, 0, 90:130, 160:200] = 1.0
+    return img, text, target
+
+
+# floor: the loss of a perfect prediction (softmax CE of a uniform 40x40 target = its entropy, log 1600)
+@pytest.mark.parametrize("loss_name,floor", [("bce", 0.0), ("softmax_ce", float(np.log(1600)))])
+def test_a_few_training_steps_lower_the_loss(loss_name, floor):
+    torch.manual_seed(0)
+    model = build_model(TINY).train()
+    img, text, target = _batch()
+    loss_fn = get_loss(loss_name)
+    opt = torch.optim.AdamW(model.parameters(), lr=3e-3, weight_decay=0.1)
+    losses = []
+    for _ in range(12):
+        loss = loss_fn(model(img, text), target)
+        opt.zero_grad()
+        loss.backward()
+        opt.step()
+        losses.append(float(loss.detach()))
+    assert losses[-1] - floor < 0.7 * (losses[0] - floor)
+
+
+def test_softmax_ce_handles_absent_targets_with_bce():
+    logits = torch.full((2, 1, 224, 224), -3.0)
+    target = torch.zeros(2, 1, 224, 224)
+    loss = get_loss("softmax_ce")(logits, target)
+    assert torch.isfinite(loss)
+    assert float(loss) == pytest.approx(float(get_loss("bce")(logits, target)), rel=1e-5)
+
+
+def test_checkpoint_round_trip_fp16_and_fp32(tmp_path):
+    model = build_model(TINY).eval()
+    img, text, _ = _batch()
+    with torch.no_grad():
+        ref = model.heatmap(model(img[:1], text[:1]))
+    for half in (False, True):
+        path = tmp_path / f"m{int(half)}.safetensors"
+        save_model(model, path, half=half, meta={"note": "test"})
+        loaded, doc = load_model(path)
+        assert doc["meta"]["note"] == "test" and doc["model"]["backbone"]["fusion"] == "film_attention"
+        with torch.no_grad():
+            got = loaded.heatmap(loaded(img[:1], text[:1]))
+        assert float((got - ref).abs().max()) < (5e-3 if half else 1e-6)
+
+
+def test_foreign_truncated_and_mismatched_checkpoints_are_rejected(tmp_path):
+    model = build_model(TINY)
+    path = tmp_path / "m.safetensors"
+    save_model(model, path)
+    data = path.read_bytes()
+    truncated = tmp_path / "t.safetensors"
+    truncated.write_bytes(data[: len(data) // 2])
+    (tmp_path / "t.json").write_text((tmp_path / "m.json").read_text())
+    with pytest.raises(MapnavError, match="not a readable safetensors"):
+        load_model(truncated)
+    foreign = tmp_path / "f.safetensors"
+    from safetensors.torch import save_file
+
+    save_file({"some.other.weight": torch.zeros(3)}, str(foreign))
+    (tmp_path / "f.json").write_text((tmp_path / "m.json").read_text())
+    with pytest.raises(MapnavError, match="does not match its model config"):
+        load_model(foreign)
+    junk = tmp_path / "j.safetensors"
+    junk.write_bytes(b"\x00" * 100)
+    (tmp_path / "j.json").write_text((tmp_path / "m.json").read_text())
+    with pytest.raises(MapnavError) as exc:
+        load_model(junk)
+    assert "\n" not in str(exc.value)
+    bad_cfg = tmp_path / "b.safetensors"
+    bad_cfg.write_bytes(data)
+    (tmp_path / "b.json").write_text(json.dumps({"format": "something-else"}))
+    with pytest.raises(MapnavError, match="not a mapnav RoboMAP checkpoint"):
+        load_model(bad_cfg)
+    # shape mismatch: a checkpoint of another width under this config
+    other = build_model(ModelConfig(backbone=BackboneConfig(stem_channels=16, channels=48, blocks=1,
+                                                            fusion="film_attention"),
+                                    decoder=DecoderConfig(bottleneck=16, cap_hidden=16)))
+    save_model(other, tmp_path / "o.safetensors")
+    (tmp_path / "o.json").write_text((tmp_path / "m.json").read_text())
+    with pytest.raises(MapnavError, match="has shape"):
+        load_model(tmp_path / "o.safetensors")
+
+
+def test_default_sim_small_shapes():
+    model = build_model("sim-small").eval()
+    with torch.no_grad():
+        out = model(torch.randn(1, 3, 224, 224), torch.randn(1, 384))
+    assert out.shape == (1, 1, 224, 224)
+    with pytest.raises(MapnavError, match="valid models"):
+        build_model("sim-huge")

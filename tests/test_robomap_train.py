@@ -1,0 +1,113 @@
+"""`mapnav train` end to end on a tiny dataset: config errors, exact resume, validation, the grounders."""
+
+import json
+
+import numpy as np
+import pytest
+import torch
+from safetensors.torch import load_file
+
+from mapnav.errors import MapnavError
+from mapnav.grounding import make_grounder
+from mapnav.robomap.dataset import KIND_EMPTY, KIND_MASK, Sample, write_shard
+from mapnav.robomap.text import TextEncoder
+from mapnav.robomap.train import TrainConfig, load_train_config, lr_at, train
+
+
+@pytest.fixture(scope="module")
+def encoder():
+    return TextEncoder()
+
+
+@pytest.fixture(scope="module")
+def data_dir(tmp_path_factory):
+    d = tmp_path_factory.mktemp("data")
+    rgb = np.full((2, 224, 224, 3), 90, np.uint8)
+    rgb[:, 90:130, 20:60] = (220, 30, 30)  # red cube left
+    rgb[:, 90:130, 160:200] = (30, 30, 220)  # blue cube right
+    left, right = np.zeros((224, 224), bool), np.zeros((224, 224), bool)
+    left[90:130, 20:60] = True
+    right[90:130, 160:200] = True
+    samples = [Sample(0, "the red cube", "at", KIND_MASK, eval_mask=left, mask=left),
+               Sample(1, "the blue cube", "at", KIND_MASK, eval_mask=right, mask=right),
+               Sample(0, "the green giraffe", "absent", KIND_EMPTY, eval_mask=np.zeros((224, 224), bool))]
+    write_shard(d, 0, rgb, samples)
+    write_shard(d, 1, rgb, samples, split="val")
+    return d
+
+
+def _cfg(data_dir, out, **kw):
+    base = dict(data=data_dir, out=out, steps=4, batch_size=3, lr=3e-3, warmup_steps=1, val_every=4,
+                checkpoint_every=2, val_samples=3)
+    return TrainConfig(**{**base, **kw})
+
+
+def test_config_errors_name_file_and_field(tmp_path):
+    p = tmp_path / "c.yaml"
+    p.write_text("data: d\nstepz: 3\n")
+    with pytest.raises(MapnavError, match=r"c.yaml: field 'stepz'"):
+        load_train_config(p)
+    p.write_text("data: d\nsteps: -1\n")
+    with pytest.raises(MapnavError, match=r"field 'steps'"):
+        load_train_config(p)
+    with pytest.raises(MapnavError, match="not found"):
+        load_train_config(tmp_path / "none.yaml")
+
+
+def test_shipped_recipe_parses():
+    cfg = load_train_config("configs/train/sim-small.yaml")
+    assert cfg.model == "sim-small" and cfg.loss == "bce" and cfg.weight_decay == 0.1
+
+
+def test_warmup_then_cosine():
+    cfg = TrainConfig(data="d", steps=100, warmup_steps=10, lr=1.0, min_lr_ratio=0.0)
+    assert lr_at(0, cfg) == pytest.approx(0.1) and lr_at(9, cfg) == pytest.approx(1.0)
+    assert lr_at(55, cfg) == pytest.approx(0.5) and lr_at(100, cfg) == pytest.approx(0.0, abs=1e-9)
+
+
+def test_resume_continues_exactly_and_grounders_load_the_result(tmp_path, data_dir, encoder):
+    straight = train(_cfg(data_dir, tmp_path / "a"), progress=False, text_encoder=encoder)
+    assert 0.0 <= straight["val_acc"] <= 1.0
+    train(_cfg(data_dir, tmp_path / "b"), progress=False, until=2, text_encoder=encoder)
+    assert json.loads((tmp_path / "b" / "state.json").read_text())["step"] == 2
+    assert not (tmp_path / "b" / "final.safetensors").exists()
+    train(_cfg(data_dir, tmp_path / "b"), resume=True, progress=False, text_encoder=encoder)
+    a, b = load_file(str(tmp_path / "a" / "last.safetensors")), load_file(str(tmp_path / "b" / "last.safetensors"))
+    assert a.keys() == b.keys()
+    for k in a:
+        assert torch.allclose(a[k].float(), b[k].float(), atol=1e-6), k
+    lines = [json.loads(x) for x in (tmp_path / "a" / "metrics.jsonl").read_text().splitlines()]
+    assert [x["step"] for x in lines] == [1, 2, 3, 4] and "val_acc" in lines[-1]
+
+    g = make_grounder("robomap", weights=tmp_path / "a" / "final.safetensors", text_encoder=encoder)
+    rgb = np.zeros((120, 160, 3), np.uint8)
+    heat = g.predict(rgb, "the red cube")
+    assert heat.values.shape == (120, 160) and heat.values.dtype == np.float32
+    assert 0.0 <= heat.values.min() and heat.values.max() <= 1.0
+    p = make_grounder("point", weights=tmp_path / "a" / "final.safetensors", text_encoder=encoder)
+    ph = p.predict(rgb, "the red cube")
+    assert ph.confidence == pytest.approx(heat.confidence, abs=0.02)
+    assert len(ph.peaks(k=5, threshold=0.01)) == 1
+    with pytest.raises(MapnavError, match="instruction is empty"):
+        g.predict(rgb, "   ")
+    with pytest.raises(MapnavError, match="uint8"):
+        g.predict(rgb.astype(np.float32), "the red cube")
+
+
+def test_resume_without_checkpoint_and_missing_weights(tmp_path, data_dir, encoder):
+    with pytest.raises(MapnavError, match="nothing to resume"):
+        train(_cfg(data_dir, tmp_path / "c"), resume=True, progress=False, text_encoder=encoder)
+    with pytest.raises(MapnavError, match="weights not found"):
+        make_grounder("robomap", weights=tmp_path / "missing.safetensors", text_encoder=encoder)
+
+
+def test_cli_reports_bad_config_in_one_line(tmp_path, capsys):
+    from mapnav.cli import main
+
+    p = tmp_path / "bad.yaml"
+    p.write_text("data: d\nlr: fast\n")
+    with pytest.raises(SystemExit) as exc:
+        main(["train", str(p)])
+    assert exc.value.code == 2
+    err = capsys.readouterr().err.strip()
+    assert "field 'lr'" in err and "\n" not in err

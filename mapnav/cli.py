@@ -46,7 +46,9 @@ def fail(message: str, code: int = 2) -> None:
 
 def main(argv: list[str] | None = None) -> None:
     try:
-        app(args=argv, standalone_mode=False)
+        rv = app(args=argv, standalone_mode=False)
+        if isinstance(rv, int) and rv != 0:  # typer.Exit(code) returns its code in this mode
+            raise SystemExit(rv)
     except MapnavError as exc:
         fail(str(exc), exc.exit_code)
     except SystemExit:

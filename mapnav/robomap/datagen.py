@@ -30,7 +30,8 @@ from mapnav.errors import MapnavError
 
 MIN_OBJECT_PIXELS = 150  # an object counts as "in view" above this many pixels (of 224 x 224)
 MIN_REGION_PIXELS = 60  # a region label needs at least this many visible pixels
-HELDOUT_SEED_BASE = 1_000_000  # held-out (benchmark/eval) worlds use seeds from here; training never does
+HELDOUT_SEED_BASE = 1_000_000
+VAL_SHARD_BASE = 50_000  # shard numbers of the val split  # held-out (benchmark/eval) worlds use seeds from here; training never does
 
 MASK_RELATIONS = ("between", "near", "left_of", "right_of", "in_front_of", "behind", "free_space_in")
 BOX_RELATIONS = ("at", "nearest", "farthest")
@@ -258,7 +259,8 @@ def generate(out_dir: str | Path, cfg: DatagenConfig, workers: int = 2, progress
         done = {e["file"] for e in json.loads((out / MANIFEST).read_text())["shards"]}
     worlds = [(g, cfg.seed_base + i) for i in range(cfg.worlds) for g in ("random-indoor", "random-outdoor")]
     per = cfg.worlds_per_shard
-    shards = [(k, worlds[i:i + per], cfg) for k, i in enumerate(range(0, len(worlds), per))]
+    first = 0 if cfg.split == "train" else VAL_SHARD_BASE  # val shards may share a directory with train
+    shards = [(first + k, worlds[i:i + per], cfg) for k, i in enumerate(range(0, len(worlds), per))]
     todo = [s for s in shards if f"shard_{s[0]:05d}.npz" not in done]
     counts = {"shards": len(shards), "skipped": len(shards) - len(todo), "frames": 0, "samples": 0}
     t0 = time.time()

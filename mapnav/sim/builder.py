@@ -330,7 +330,8 @@ def _path_body(p, cid: int, path) -> int:
 
 def build_world(world: World, client_id: int) -> Scene:
     """Create every body of `world` in the client; returns the `Scene` index of what was built."""
-    import pybullet as p
+    from mapnav.sim.bullet import pybullet
+    p = pybullet()
 
     t0 = time.perf_counter()
     cid = client_id

@@ -84,7 +84,8 @@ class Camera:
     """Renders `Frame`s in one PyBullet client with TinyRenderer (CPU; the EGL plugin is no faster here)."""
 
     def __init__(self, client_id: int, config: CameraConfig = CameraConfig()) -> None:
-        import pybullet as p
+        from mapnav.sim.bullet import pybullet
+        p = pybullet()
 
         self._p = p
         self._cid = client_id

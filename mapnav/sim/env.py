@@ -27,7 +27,8 @@ class SimEnv:
     """A context manager owning a PyBullet client (DIRECT unless gui=True and $DISPLAY is set)."""
 
     def __init__(self, world: World, gui: bool = False, camera: CameraConfig = CameraConfig()) -> None:
-        import pybullet as p
+        from mapnav.sim.bullet import pybullet
+        p = pybullet()
 
         if gui and not os.environ.get("DISPLAY"):
             raise MapnavError("--gui needs a display ($DISPLAY is not set); run without it for headless mode")

@@ -111,7 +111,8 @@ class DiffDriveRobot:
     """The base in one PyBullet client: commands (v, omega), reports its pose and measured velocity."""
 
     def __init__(self, client_id: int, pose: Pose2D) -> None:
-        import pybullet as p
+        from mapnav.sim.bullet import pybullet
+        p = pybullet()
 
         self._p = p
         self._cid = client_id

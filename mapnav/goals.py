@@ -1,0 +1,195 @@
+"""Goal candidates from the fused affordance layer, and the refusal policy.
+
+`select_goals` finds peaks of the (lightly smoothed) affordance layer, keeps the best k at least
+`min_separation_m` apart, and turns each into a goal pose the base can stand on: the peak's
+high-probability mass (the heat-weighted centroid of cells above half the peak value, within half
+the separation) if that cell is free, else the nearest acceptable cell to it, preferring the side
+facing the robot (heat on a chair's footprint puts the goal in front of the chair, not behind it).
+Acceptable: cost < `max_goal_cost`, and, by default, unknown cells too (a goal "in the distance"
+lies beyond the mapped range; the navigator replans as the map fills in), at a distance penalty so
+known-free cells win when about as close. Every candidate records both its peak and its goal pose;
+nothing is moved silently. Peaks with no acceptable cell within `search_radius_m` are dropped.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+
+from mapnav.errors import MapnavError
+from mapnav.geometry import Pose2D, wrap_angle
+from mapnav.mapping.costmap import NO_INFORMATION, CostMap
+
+
+@dataclass(frozen=True)
+class GoalCandidate:
+    x: float  # goal pose, world metres
+    y: float
+    yaw: float  # radians, facing the peak (or along the approach when standing on it)
+    score: float  # fused affordance at the peak, a confidence in [0, 1]
+    peak_xy: tuple[float, float]  # where the affordance peaks (world)
+    rank: int  # 0 = best
+    mass_xy: tuple[float, float] = (0.0, 0.0)  # centroid of the peak's high-probability mass
+    goal_cost: int = 0  # costmap value at the goal cell (255 = unknown)
+    offset_m: float = 0.0  # how far the goal was moved from the mass centroid
+
+    @property
+    def pose(self) -> Pose2D:
+        return Pose2D(self.x, self.y, self.yaw)
+
+
+def _local_peaks(smooth: np.ndarray, sep_cells: float, min_score: float, k: int) -> list[tuple[int, int]]:
+    """Greedy NMS: local maxima of smooth [H, W], best first, at least sep_cells apart."""
+    import cv2
+
+    r = max(1, int(math.floor(sep_cells / 2)))
+    dil = cv2.dilate(smooth, cv2.getStructuringElement(cv2.MORPH_RECT, (2 * r + 1, 2 * r + 1)))
+    ii, jj = np.nonzero((smooth >= dil) & (smooth >= min_score))
+    order = np.argsort(-smooth[ii, jj], kind="stable")
+    kept: list[tuple[int, int]] = []
+    for n in order:
+        i, j = int(ii[n]), int(jj[n])
+        if all((i - a) ** 2 + (j - b) ** 2 >= sep_cells**2 for a, b in kept):
+            kept.append((i, j))
+            if len(kept) == k:
+                break
+    return kept
+
+
+def select_goals(
+    costmap: CostMap,
+    robot_pose: Pose2D,
+    k: int = 5,
+    min_separation_m: float = 1.0,
+    smooth_sigma_m: float = 0.1,
+    min_score: float = 0.05,
+    max_goal_cost: int = 128,
+    allow_unknown: bool = True,
+    unknown_penalty_m: float = 0.3,
+    search_radius_m: float = 1.5,
+    behind_penalty: float = 1.0,
+) -> list[GoalCandidate]:
+    """Up to k ranked goal candidates from `costmap.affordance` (see the module docstring).
+
+    Peaks are found on the affordance smoothed by `smooth_sigma_m` (a lone hot cell smooths away
+    below `min_score`; a region keeps its peak); score is the fused affordance at the peak cell. behind_penalty: metres added per metre a cell lies beyond
+    the mass centroid as seen from the robot (prefers the side facing the robot).
+    """
+    import cv2
+
+    if k < 1 or min_separation_m <= 0 or search_radius_m <= 0:
+        raise MapnavError("select_goals needs k >= 1, min_separation_m > 0 and search_radius_m > 0")
+    res = costmap.resolution
+    aff = costmap.affordance
+    sigma = smooth_sigma_m / res
+    smooth = cv2.GaussianBlur(aff, (0, 0), sigma) if sigma > 0.3 else aff
+    peaks = _local_peaks(smooth, min_separation_m / res, min_score, k)
+    cost = costmap.cost
+    robot_xy = robot_pose.xy
+    out: list[GoalCandidate] = []
+    for i, j in peaks:
+        score = float(np.clip(aff[i, j], 0.0, 1.0))
+        peak_xy = costmap.cell_to_world((i, j))
+        # High-probability mass: cells above half the peak within half the separation.
+        r = int(math.ceil(0.5 * min_separation_m / res))
+        i0, i1 = max(i - r, 0), min(i + r + 1, costmap.height)
+        j0, j1 = max(j - r, 0), min(j + r + 1, costmap.width)
+        patch = smooth[i0:i1, j0:j1]
+        pi, pj = np.nonzero(patch >= 0.5 * smooth[i, j])
+        wts = patch[pi, pj].astype(np.float64)
+        mass_xy = costmap.cell_to_world(np.stack([pi + i0, pj + j0], 1)).T @ wts / wts.sum()
+        # Acceptable cells near the mass; pick the closest, penalising unknown and far-side cells.
+        s = int(math.ceil(search_radius_m / res))
+        c = costmap.world_to_cell(mass_xy)
+        a0, a1 = max(c[0] - s, 0), min(c[0] + s + 1, costmap.height)
+        b0, b1 = max(c[1] - s, 0), min(c[1] + s + 1, costmap.width)
+        sub = cost[a0:a1, b0:b1]
+        ok = sub < max_goal_cost
+        if allow_unknown:
+            ok |= sub == NO_INFORMATION
+        ci, cj = np.nonzero(ok)
+        if len(ci) == 0:
+            continue
+        xy = costmap.cell_to_world(np.stack([ci + a0, cj + b0], 1))  # [M, 2]
+        d = np.hypot(*(xy - mass_xy).T)
+        away = mass_xy - robot_xy
+        away = away / max(float(np.linalg.norm(away)), 1e-9)
+        beyond = np.maximum((xy - mass_xy) @ away, 0.0)
+        penalty = d + behind_penalty * beyond + np.where(sub[ci, cj] == NO_INFORMATION, unknown_penalty_m, 0.0)
+        penalty = np.where(d <= search_radius_m, penalty, np.inf)
+        best = int(np.argmin(penalty))
+        if not np.isfinite(penalty[best]):
+            continue
+        gx, gy = xy[best]
+        to_peak = peak_xy - xy[best]
+        approach = np.array([gx - robot_pose.x, gy - robot_pose.y])
+        if np.linalg.norm(to_peak) > 3 * res:
+            yaw = math.atan2(to_peak[1], to_peak[0])
+        elif np.linalg.norm(approach) > res:  # standing on the peak: keep the approach heading
+            yaw = math.atan2(approach[1], approach[0])
+        else:
+            yaw = robot_pose.yaw
+        out.append(GoalCandidate(
+            x=float(gx), y=float(gy), yaw=float(wrap_angle(yaw)), score=score,
+            peak_xy=(float(peak_xy[0]), float(peak_xy[1])), rank=len(out),
+            mass_xy=(float(mass_xy[0]), float(mass_xy[1])), goal_cost=int(sub[ci[best], cj[best]]),
+            offset_m=float(d[best]),
+        ))
+    return out
+
+
+Action = Literal["accept", "look_around", "refuse"]
+ACCEPT: Action = "accept"
+LOOK_AROUND: Action = "look_around"
+REFUSE: Action = "refuse"
+
+
+@dataclass(frozen=True)
+class Refusal:
+    reason: str  # one line a user can read
+    confidence: float  # the best score seen, in [0, 1]
+
+
+@dataclass(frozen=True)
+class Decision:
+    action: Action
+    best_score: float
+    refusal: Refusal | None = None
+
+
+@dataclass(frozen=True)
+class RefusalPolicy:
+    """Accept when the best candidate scores >= threshold; otherwise look around once, then refuse.
+
+    look_around_views: views in the full turn, the current one included (so views - 1 rotations).
+    """
+
+    threshold: float = 0.35
+    look_around_views: int = 6
+
+    def __post_init__(self) -> None:
+        if not 0.0 <= self.threshold <= 1.0:
+            raise MapnavError(f"refusal threshold must be in [0, 1], got {self.threshold}")
+        if self.look_around_views < 0:
+            raise MapnavError(f"look_around_views must be >= 0, got {self.look_around_views}")
+
+    def decide(self, best_score: float | None, looked_around: bool) -> Decision:
+        score = 0.0 if best_score is None else float(best_score)
+        if score >= self.threshold:
+            return Decision(ACCEPT, score)
+        if not looked_around and self.look_around_views > 1:
+            return Decision(LOOK_AROUND, score)
+        where = f"after looking around ({self.look_around_views} views)" if looked_around else "in view"
+        if best_score is None:
+            reason = f"nothing {where} matches the instruction"
+        else:
+            reason = f"best match confidence {score:.2f} is below the threshold {self.threshold:.2f} {where}"
+        return Decision(REFUSE, score, Refusal(reason, score))
+
+    def look_around_yaws(self, start_yaw: float) -> list[float]:
+        """Yaws to turn to in place, in order, covering 360 deg in equal steps (start not repeated)."""
+        n = self.look_around_views
+        return [wrap_angle(start_yaw + 2.0 * math.pi * m / n) for m in range(1, n)]

@@ -1,0 +1,403 @@
+"""A world-frame grid costmap: obstacles from depth, Nav2 inflation, and the fused affordance layer.
+
+Grid layout (the one `planners.GridCostmap` takes): `cost uint8 [H, W]`, row i is y, column j is x;
+cell (i, j) covers x in [x0 + j*res, x0 + (j+1)*res), y in [y0 + i*res, y0 + (i+1)*res).
+Cost values are Nav2's: 0 free .. 252 inflated, 253 inscribed, 254 lethal, 255 unknown.
+
+Obstacle layer (per cell: unknown / free / lethal), Nav2's obstacle-layer rules on a depth image:
+- mark: depth points whose height is within [obstacle_min_height, obstacle_max_height] and whose
+  xy range from the camera is within `max_range` make their cell lethal;
+- clear: every ray going down clears the cells its ground track passes over while the ray is below
+  `clearing_max_height`, up to its hit (one cell short of an obstacle hit), or up to `max_range` when
+  it hit nothing or hit beyond it; floor hits mark their own cell free. Clearing comes first, then
+  marking, so one frame never erases what it sees. Why the height limit: Nav2's 2-D layer clears the
+  whole track, so a ray passing high over a low box that has left the view erases it, and the shadow
+  behind an object becomes "free"; here those stay as they were (unknown or lethal).
+  Rays are binned by azimuth (all rays of a bin share one ground track from the camera), their
+  intervals merged per bin and each merged interval traced once: a 224x224 frame in a few ms.
+  The robot's own disc (`footprint_clear_radius`, covering the blind ring under the camera) is free.
+
+Inflation, exactly Nav2's: lethal 254 at obstacle cells, 253 within `inscribed_radius`, beyond it
+`floor(252 * exp(-cost_scaling_factor * (d - inscribed_radius)))` up to `inflation_radius`, 0 beyond;
+d is the Euclidean distance between cell centres (OpenCV's exact distance transform). Unknown cells stay
+255 unless inflated to >= 253 (Nav2's rule). Only the window an update touched is re-inflated.
+
+Affordance fusion: an observation-weighted average per cell,
+    affordance = sum_k w_k * h_k / (prior_weight + sum_k w_k),
+where frame k splats its heatmap into the grid over every cell it observed, hot or cold (h_k: floor
+cells look their centre up in the image, so far cells are covered densely and occluded ones are not
+observed; pixels on objects land on the footprint boundary they show, per-cell max), and w_k = 1 / (1 + (r / affordance_range_scale)^2)
+weighs the observation by its range r from the camera (far pixels are smeared over many cells and
+less trustworthy). Why this and not a running max: a max lets one noisy frame put a permanent hot
+spot on the map; the average gives a frame 1/n of a cell seen n times, so "seen again and it's not
+there" lowers the cell, and a close look outweighs a distant one. Why not log-odds: the value stays
+on the heatmap's own [0, 1] scale (a region seen consistently at 0.7 stays 0.7), so the refusal
+threshold means the same thing for one view and for a look-around. A look-around accumulates evidence
+by coverage: each view adds the cells it saw, overlapping views average.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields
+
+import numpy as np
+
+from mapnav.errors import MapnavError
+from mapnav.mapping.projection import pixel_rays, resize_to_frame
+from mapnav.sim.frame import Frame
+from mapnav.sim.world import ROBOT_RADIUS
+
+FREE_SPACE = 0
+MAX_INFLATED = 252
+INSCRIBED = 253
+LETHAL = 254
+NO_INFORMATION = 255
+
+CELL_UNKNOWN = -1  # occupancy states of the obstacle layer (int8)
+CELL_FREE = 0
+CELL_OCCUPIED = 1
+
+
+@dataclass(frozen=True)
+class CostmapConfig:
+    resolution: float = 0.05  # m per cell
+    inscribed_radius: float = ROBOT_RADIUS  # m
+    inflation_radius: float = 0.55  # m
+    cost_scaling_factor: float = 3.0  # 1/m
+    obstacle_min_height: float = 0.05  # m above the ground; lower hits are floor
+    obstacle_max_height: float = 1.8  # m; higher hits cannot touch the base
+    max_range: float = 6.0  # m in xy from the camera, for marking and clearing
+    clearing_max_height: float = 0.5  # m; a ray clears only where it passes below this height
+    footprint_clear_radius: float = 0.3  # m; the robot's own disc (plus the blind ring under the camera) is free
+    ray_stride: int = 2  # obstacle layer uses every ray_stride-th pixel row and column
+    affordance_stride: int = 2  # affordance layer likewise
+    affordance_max_range: float = 30.0  # m; farther heatmap pixels are not splatted
+    affordance_range_scale: float = 4.0  # m; observation weight halves at this range
+    affordance_prior_weight: float = 0.0  # pseudo-weight of a cold prior observation per cell
+
+    def __post_init__(self) -> None:
+        for f in fields(self):
+            if f.name != "affordance_prior_weight" and not getattr(self, f.name) > 0:
+                raise MapnavError(f"costmap {f.name} must be > 0, got {getattr(self, f.name)}")
+        if self.affordance_prior_weight < 0:
+            raise MapnavError(f"costmap affordance_prior_weight must be >= 0, got {self.affordance_prior_weight}")
+        if self.inflation_radius < self.inscribed_radius:
+            raise MapnavError(
+                f"costmap inflation_radius ({self.inflation_radius}) must be >= inscribed_radius "
+                f"({self.inscribed_radius})"
+            )
+        if self.obstacle_max_height <= self.obstacle_min_height:
+            raise MapnavError("costmap obstacle_max_height must be above obstacle_min_height")
+
+
+def inflation_cost(distance_m: np.ndarray, config: CostmapConfig) -> np.ndarray:
+    """uint8 Nav2 cost of cells at `distance_m` (float [...]) from the nearest lethal cell centre."""
+    d = np.asarray(distance_m, dtype=np.float64)
+    decay = MAX_INFLATED * np.exp(-config.cost_scaling_factor * (d - config.inscribed_radius))
+    cost = np.where(d <= config.inflation_radius + 1e-6, np.floor(decay), FREE_SPACE)
+    cost = np.where(d <= config.inscribed_radius + 1e-6, INSCRIBED, cost)
+    cost = np.where(d <= 1e-6, LETHAL, cost)
+    return cost.astype(np.uint8)
+
+
+class CostMap:
+    """A fixed-extent world grid; `update(frame, heatmap)` folds one camera frame in."""
+
+    def __init__(self, origin_xy: tuple[float, float], size_xy_m: tuple[float, float],
+                 config: CostmapConfig | None = None) -> None:
+        self.config = config or CostmapConfig()
+        res = self.config.resolution
+        if not (size_xy_m[0] > 0 and size_xy_m[1] > 0):
+            raise MapnavError(f"costmap size must be positive, got {size_xy_m}")
+        self.origin_xy = (float(origin_xy[0]), float(origin_xy[1]))
+        self.resolution = res
+        self.width = int(math.ceil(size_xy_m[0] / res - 1e-9))  # columns (x)
+        self.height = int(math.ceil(size_xy_m[1] / res - 1e-9))  # rows (y)
+        shape = (self.height, self.width)
+        self.occupancy = np.full(shape, CELL_UNKNOWN, dtype=np.int8)  # obstacle layer
+        self.obstacle_distance_m = np.full(shape, np.inf, dtype=np.float32)  # exact up to inflation_radius
+        self._cost = np.full(shape, NO_INFORMATION, dtype=np.uint8)
+        self._heat_sum = np.zeros(shape, dtype=np.float32)  # sum_k w_k h_k
+        self.affordance_weight = np.zeros(shape, dtype=np.float32)  # sum_k w_k
+        self.frames = 0
+
+    @classmethod
+    def from_bounds(cls, bounds: tuple[float, float, float, float], margin: float = 1.0,
+                    config: CostmapConfig | None = None) -> "CostMap":
+        """A map covering world bounds (xmin, ymin, xmax, ymax) plus `margin` metres on every side."""
+        xmin, ymin, xmax, ymax = bounds
+        return cls((xmin - margin, ymin - margin), (xmax - xmin + 2 * margin, ymax - ymin + 2 * margin), config)
+
+    # ---- coordinates ---------------------------------------------------------------------------
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        return (self.height, self.width)
+
+    def world_to_cell(self, xy_world: np.ndarray) -> np.ndarray:
+        """xy_world float [N, 2] (or [2]) -> ij_grid int [N, 2] (row i from y, column j from x)."""
+        xy = np.asarray(xy_world, dtype=np.float64)
+        j = np.floor((xy[..., 0] - self.origin_xy[0]) / self.resolution).astype(np.intp)
+        i = np.floor((xy[..., 1] - self.origin_xy[1]) / self.resolution).astype(np.intp)
+        return np.stack([i, j], axis=-1)
+
+    def cell_to_world(self, ij_grid: np.ndarray) -> np.ndarray:
+        """ij_grid int [N, 2] (or [2]) -> xy_world float [N, 2] of the cell centres."""
+        ij = np.asarray(ij_grid, dtype=np.float64)
+        x = self.origin_xy[0] + (ij[..., 1] + 0.5) * self.resolution
+        y = self.origin_xy[1] + (ij[..., 0] + 0.5) * self.resolution
+        return np.stack([x, y], axis=-1)
+
+    def in_bounds(self, ij_grid: np.ndarray) -> np.ndarray:
+        ij = np.asarray(ij_grid)
+        return (ij[..., 0] >= 0) & (ij[..., 0] < self.height) & (ij[..., 1] >= 0) & (ij[..., 1] < self.width)
+
+    # ---- layers --------------------------------------------------------------------------------
+
+    @property
+    def cost(self) -> np.ndarray:
+        """uint8 [H, W] Nav2 costs (read-only view; use planner_grid() for a copy)."""
+        view = self._cost.view()
+        view.flags.writeable = False
+        return view
+
+    @property
+    def affordance(self) -> np.ndarray:
+        """float32 [H, W] in [0, 1]: the fused affordance (0 where never observed)."""
+        denom = self.affordance_weight + np.float32(self.config.affordance_prior_weight)
+        out = np.zeros(self.shape, dtype=np.float32)
+        np.divide(self._heat_sum, denom, out=out, where=denom > 0)
+        return out
+
+    def planner_grid(self, unknown_cost: int | None = None) -> tuple[np.ndarray, tuple[float, float], float]:
+        """(cost uint8 [H, W], origin_xy, resolution) for `planners.GridCostmap`.
+
+        unknown_cost: None keeps unknown cells at 255; a value (e.g. 0 for an optimistic planner)
+        replaces them.
+        """
+        cost = self._cost.copy()
+        if unknown_cost is not None:
+            cost[cost == NO_INFORMATION] = np.uint8(unknown_cost)
+        return cost, self.origin_xy, self.resolution
+
+    def cost_at(self, xy_world) -> int:
+        ij = self.world_to_cell(xy_world)
+        return int(self._cost[ij[0], ij[1]]) if self.in_bounds(ij) else NO_INFORMATION
+
+    def obstacle_distance(self, xy_world) -> float:
+        """Metres from xy to the nearest lethal cell, capped at inflation_radius (inf if off the map)."""
+        ij = self.world_to_cell(xy_world)
+        if not self.in_bounds(ij):
+            return math.inf
+        return float(min(self.obstacle_distance_m[ij[0], ij[1]], self.config.inflation_radius))
+
+    def fuse_affordance(self, heat: np.ndarray, weight: np.ndarray,
+                        window: tuple[slice, slice] | None = None) -> None:
+        """Fold one world-frame observation in: heat float [h, w] in [0, 1] with observation weight
+        float [h, w] (0 = not observed), over `window` of the grid (None: the whole grid)."""
+        win = window or (slice(0, self.height), slice(0, self.width))
+        heat = np.clip(np.asarray(heat, dtype=np.float32), 0.0, 1.0)
+        weight = np.maximum(np.asarray(weight, dtype=np.float32), 0.0)
+        self._heat_sum[win] += weight * heat
+        self.affordance_weight[win] += weight
+
+    def reset_affordance(self) -> None:
+        """Forget the affordance layer (a new instruction); the obstacle layer stays."""
+        self._heat_sum[:] = 0
+        self.affordance_weight[:] = 0
+
+    # ---- updates -------------------------------------------------------------------------------
+
+    def update(self, frame: Frame, heatmap: np.ndarray | None = None) -> tuple[slice, slice]:
+        """Fold one frame in: obstacle marking/clearing, re-inflation, and (if given) its heatmap.
+
+        heatmap: float [h, w] in [0, 1] (or a `Heatmap`), any resolution (resized to the frame).
+        Returns the touched window (rows, cols) of the obstacle layer.
+        """
+        window = self._update_obstacles(frame)
+        self._reinflate(window)
+        if heatmap is not None:
+            self._update_affordance(frame, heatmap)
+        self.frames += 1
+        return window
+
+    def set_occupancy(self, ij_grid: np.ndarray, state: int) -> None:
+        """Set cells (int [N, 2]) to CELL_FREE / CELL_OCCUPIED / CELL_UNKNOWN and re-inflate around them."""
+        ij = np.asarray(ij_grid, dtype=np.intp).reshape(-1, 2)
+        ij = ij[self.in_bounds(ij)]
+        if len(ij) == 0:
+            return
+        self.occupancy[ij[:, 0], ij[:, 1]] = state
+        self._reinflate((slice(ij[:, 0].min(), ij[:, 0].max() + 1), slice(ij[:, 1].min(), ij[:, 1].max() + 1)))
+
+    def _disc_cells(self, xy: np.ndarray, radius: float) -> np.ndarray:
+        r = int(math.ceil(radius / self.resolution))
+        c = self.world_to_cell(xy)
+        di, dj = np.mgrid[-r : r + 1, -r : r + 1]
+        ij = np.stack([di.ravel() + c[0], dj.ravel() + c[1]], axis=1)
+        near = np.hypot(*(self.cell_to_world(ij) - xy).T) <= radius
+        ij = ij[near]
+        return ij[self.in_bounds(ij)]
+
+    def _update_obstacles(self, frame: Frame) -> tuple[slice, slice]:
+        cfg, res = self.config, self.resolution
+        h, w = frame.shape
+        s = cfg.ray_stride
+        vv, uu = np.mgrid[s // 2 : h : s, s // 2 : w : s]
+        rays = pixel_rays(frame, vv.ravel(), uu.ravel())
+        cam_xy = rays.origin_world[:2]
+        rng = np.hypot(*(rays.xy_ground - cam_xy).T)  # [N], xy range of where each ray lands
+        z = rays.xyz_hit[:, 2]
+        with np.errstate(invalid="ignore"):
+            in_band = rays.hit & (z >= cfg.obstacle_min_height) & (z <= cfg.obstacle_max_height)
+        robot_xy = frame.robot_pose.xy
+        not_self = np.hypot(*(rays.xy_ground - robot_xy).T) > cfg.inscribed_radius + res
+        obstacle = in_band & (rng <= cfg.max_range) & not_self
+        with np.errstate(invalid="ignore"):
+            floor_hit = rays.hit & (z < cfg.obstacle_min_height) & (rng <= cfg.max_range)
+            z_end = np.where(rays.hit, z, 0.0)  # misses: where the ray meets the floor
+        cam_z = float(rays.origin_world[2])
+        # Only rays going down see the low space under them; rising rays clear nothing.
+        descending = rays.valid & (z_end < cam_z)
+        # Clearing interval per ray along its ground track, [start, end] metres from the camera:
+        # only where the ray is below clearing_max_height (above it, a low obstacle hides under the
+        # ray), up to the hit (one cell short of an obstacle) or max_range.
+        end = np.where(rays.hit & in_band, rng - res, rng)
+        end = np.where(rays.hit, end, np.maximum(rng, cfg.max_range))
+        frac = np.clip((cam_z - cfg.clearing_max_height) / np.maximum(cam_z - z_end, 1e-9), 0.0, 1.0)
+        start = rng * frac
+        end = np.minimum(end, cfg.max_range)
+        use = descending & (end > start)
+        start, end = start[use], end[use]
+
+        # Bin rays by azimuth (all rays of a bin share one ground track from the camera), merge the
+        # intervals of each bin, and trace each merged interval once.
+        d_theta = res / cfg.max_range  # one cell of arc at max_range
+        az = np.arctan2(rays.xy_ground[use, 1] - cam_xy[1], rays.xy_ground[use, 0] - cam_xy[0])
+        b = np.clip(((az + math.pi) / d_theta).astype(np.intp), 0, int(2 * math.pi / d_theta))
+        order = np.lexsort((start, b))
+        b, start, end = b[order], start[order], end[order]
+        big = 4.0 * cfg.max_range + 1.0
+        run_end = np.maximum.accumulate(end + b * big) - b * big  # running max end within a bin
+        step = 0.5 * res
+        new_iv = np.ones(len(b), dtype=bool)
+        new_iv[1:] = (b[1:] != b[:-1]) | (start[1:] > run_end[:-1] + step)
+        first = np.flatnonzero(new_iv)
+        last = np.r_[first[1:] - 1, len(b) - 1].astype(np.intp)
+        iv_bin, iv_start, iv_end = b[first], start[first], run_end[last]  # [B] merged intervals
+        n = np.ceil((iv_end - iv_start) / step).astype(np.intp) + 1  # samples per interval, incl. ends
+        ray_id = np.repeat(np.arange(len(n)), n)
+        k = np.arange(n.sum()) - np.repeat(np.cumsum(n) - n, n)
+        t = np.minimum(iv_start[ray_id] + k * step, iv_end[ray_id])  # [S] metres along the track
+        theta = (iv_bin + 0.5) * d_theta - math.pi  # [B], bin centre azimuths
+        x0, y0 = self.origin_xy
+        tj = ((cam_xy[0] - x0) + np.cos(theta)[ray_id] * t) / res  # [S], fractional column
+        ti = ((cam_xy[1] - y0) + np.sin(theta)[ray_id] * t) / res  # [S], fractional row
+        free_ij = np.concatenate([
+            np.stack([np.floor(ti), np.floor(tj)], axis=1).astype(np.intp),
+            self.world_to_cell(rays.xy_ground[floor_hit]),
+            self._disc_cells(robot_xy, cfg.footprint_clear_radius),
+        ])
+        free_ij = free_ij[self.in_bounds(free_ij)]
+        occ_ij = self.world_to_cell(rays.xyz_hit[obstacle, :2])
+        occ_ij = occ_ij[self.in_bounds(occ_ij)]
+        self.occupancy[free_ij[:, 0], free_ij[:, 1]] = CELL_FREE
+        self.occupancy[occ_ij[:, 0], occ_ij[:, 1]] = CELL_OCCUPIED
+        # Touched window: everything lies within the longest trace or max_range of the camera, or
+        # in the robot's footprint.
+        reach = max(float(iv_end.max()) if len(iv_end) else 0.0, cfg.max_range if obstacle.any() else 0.0)
+        lo_xy = np.minimum(cam_xy - reach, robot_xy - cfg.footprint_clear_radius) - res
+        hi_xy = np.maximum(cam_xy + reach, robot_xy + cfg.footprint_clear_radius) + res
+        lo = np.maximum(self.world_to_cell(lo_xy), 0)
+        hi = np.minimum(self.world_to_cell(hi_xy) + 1, self.shape)
+        if (hi <= lo).any():
+            return (slice(0, 0), slice(0, 0))
+        return (slice(int(lo[0]), int(hi[0])), slice(int(lo[1]), int(hi[1])))
+
+    def _reinflate(self, window: tuple[slice, slice]) -> None:
+        """Recompute distances and costs for cells within inflation_radius of `window`."""
+        import cv2
+
+        rows, cols = window
+        if rows.stop <= rows.start or cols.stop <= cols.start:
+            return
+        m = int(math.ceil(self.config.inflation_radius / self.resolution)) + 1
+        H, W = self.shape
+        # Cells whose cost may change: the window grown by m; their distances depend on obstacles
+        # within m of them: compute on the window grown by 2m.
+        r0, r1 = max(rows.start - m, 0), min(rows.stop + m, H)
+        c0, c1 = max(cols.start - m, 0), min(cols.stop + m, W)
+        R0, R1 = max(rows.start - 2 * m, 0), min(rows.stop + 2 * m, H)
+        C0, C1 = max(cols.start - 2 * m, 0), min(cols.stop + 2 * m, W)
+        occ = self.occupancy[R0:R1, C0:C1]
+        src = np.where(occ == CELL_OCCUPIED, 0, 255).astype(np.uint8)
+        if (src == 0).any():
+            dist = cv2.distanceTransform(src, cv2.DIST_L2, cv2.DIST_MASK_PRECISE)  # cells, float32
+            dist = dist[r0 - R0 : r1 - R0, c0 - C0 : c1 - C0].astype(np.float64) * self.resolution
+        else:
+            dist = np.full((r1 - r0, c1 - c0), np.inf)
+        self.obstacle_distance_m[r0:r1, c0:c1] = dist
+        cost = inflation_cost(dist, self.config)
+        unknown = (self.occupancy[r0:r1, c0:c1] == CELL_UNKNOWN) & (cost < INSCRIBED)
+        cost[unknown] = NO_INFORMATION
+        self._cost[r0:r1, c0:c1] = cost
+
+    def _update_affordance(self, frame: Frame, heatmap: np.ndarray) -> None:
+        """Splat one frame's heatmap: floor cells by looking each cell up in the image (dense even far
+        away, where a pixel row spans many cells), object pixels forward onto their footprint."""
+        cfg, res = self.config, self.resolution
+        vals = resize_to_frame(heatmap, frame)
+        h, w = frame.shape
+        s = cfg.affordance_stride
+        vv, uu = np.mgrid[s // 2 : h : s, s // 2 : w : s]
+        vv, uu = vv.ravel(), uu.ravel()
+        rays = pixel_rays(frame, vv, uu)
+        cam_xy = rays.origin_world[:2]
+        rng = np.hypot(*(rays.xy_ground - cam_xy).T)
+        seen = rays.valid & (rng <= cfg.affordance_max_range)
+        if not seen.any():
+            return
+        # Window: the ground footprint of the view (clipped to the map).
+        xy_seen = rays.xy_ground[seen]
+        lo = np.maximum(self.world_to_cell(xy_seen.min(axis=0)) - 1, 0)
+        hi = np.minimum(self.world_to_cell(xy_seen.max(axis=0)) + 2, self.shape)
+        if (hi <= lo).any():
+            return
+        win = (slice(int(lo[0]), int(hi[0])), slice(int(lo[1]), int(hi[1])))
+        shape = (int(hi[0] - lo[0]), int(hi[1] - lo[1]))
+
+        # Floor cells: project each cell centre (z = 0) into the image; observed if that pixel sees
+        # the floor there (not something in front of it) or nothing at all (the ground-plane rule).
+        x0, y0 = self.origin_xy
+        x_col = (x0 + (np.arange(lo[1], hi[1]) + 0.5) * res).astype(np.float32)[None, :]  # [1, w]
+        y_row = (y0 + (np.arange(lo[0], hi[0]) + 0.5) * res).astype(np.float32)[:, None]  # [h, 1]
+        R_cw = frame.T_world_cam[:3, :3].T  # world -> camera rotation
+        c = -R_cw @ frame.T_world_cam[:3, 3]
+        p_cam = [(R_cw[k, 0] * x_col + R_cw[k, 1] * y_row + c[k]).ravel() for k in range(3)]  # z = 0
+        z_cam = p_cam[2]  # [M], depth of each cell centre along the optical axis
+        zs = np.where(z_cam > 1e-6, z_cam, 1e-6)
+        u = np.floor(frame.K[0, 0] * p_cam[0] / zs + frame.K[0, 2]).astype(np.intp)
+        v = np.floor(frame.K[1, 1] * p_cam[1] / zs + frame.K[1, 2]).astype(np.intp)
+        r_cell = np.hypot(x_col - cam_xy[0], y_row - cam_xy[1]).ravel()
+        ok = (z_cam > 1e-6) & (u >= 0) & (u < w) & (v >= 0) & (v < h) & (r_cell <= cfg.affordance_max_range)
+        uo, vo = u[ok], v[ok]
+        visible = frame.depth[vo, uo] >= z_cam[ok] * 0.98 - res  # not occluded
+        idx = np.flatnonzero(ok)[visible]
+        frame_heat = np.zeros(shape[0] * shape[1], dtype=np.float32)  # per-cell max heat h_k
+        frame_w = np.zeros_like(frame_heat)  # per-cell observation weight w_k
+        frame_heat[idx] = vals[vo[visible], uo[visible]]
+        frame_w[idx] = 1.0 / (1.0 + (r_cell[idx] / cfg.affordance_range_scale) ** 2)
+
+        # Object pixels: forward onto the footprint boundary they show (per-cell max).
+        z = rays.xyz_hit[:, 2]
+        with np.errstate(invalid="ignore"):
+            obj = seen & rays.hit & (z >= cfg.obstacle_min_height)
+        ij = self.world_to_cell(rays.xy_ground[obj])
+        inside = self.in_bounds(ij)
+        flat = (ij[inside, 0] - lo[0]) * shape[1] + (ij[inside, 1] - lo[1])
+        np.maximum.at(frame_heat, flat, vals[vv[obj][inside], uu[obj][inside]].astype(np.float32))
+        w_obj = 1.0 / (1.0 + (rng[obj][inside] / cfg.affordance_range_scale) ** 2)
+        np.maximum.at(frame_w, flat, w_obj.astype(np.float32))
+
+        self.fuse_affordance(frame_heat.reshape(shape), frame_w.reshape(shape), win)

@@ -1,0 +1,339 @@
+"""The decision loop: observe -> ground -> update map -> candidates -> plan -> follow, with fallback.
+
+One `Navigator.run(instruction)` drives the robot of a `SimEnv` until it reaches a goal, refuses, or
+fails, and returns an `EpisodeResult`. The loop is closed: while driving it re-observes every
+`reground_every_s`, re-grounds the new view into the fused affordance layer, replans when the map
+makes the current path invalid, and changes target (recorded) when the current goal becomes
+occupied. Multi-peak fallback: when the best candidate cannot be planned to or reached (planner
+failure, stuck after recoveries, goal became occupied), the next candidate is tried; every fallback is
+recorded with its reason. Refusal: when the best candidate scores below the policy threshold, the
+robot first looks around in place (fusing each view) and refuses only if it stays below.
+
+Nothing here reads privileged simulator state to decide: the robot pose (localisation is out of
+scope), the camera frame and the grounder's heatmap are its only inputs.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import math
+import time
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+
+from mapnav.control.checkers import GoalChecker, ProgressChecker
+from mapnav.control.follower import FollowerConfig, RegulatedPurePursuit
+from mapnav.control.recoveries import default_recoveries
+from mapnav.geometry import Pose2D, wrap_angle
+from mapnav.goals import ACCEPT, LOOK_AROUND, GoalCandidate, RefusalPolicy, select_goals
+from mapnav.grounding import Grounder, Heatmap
+from mapnav.mapping.costmap import INSCRIBED, CostMap, CostmapConfig
+
+REACHED, REFUSED, FAILED = "reached", "refused", "failed"
+
+
+@dataclass(frozen=True)
+class NavConfig:
+    planner: str = "rrtconnect"
+    planning_budget_s: float = 0.5  # wall time per planning call
+    max_time_s: float = 120.0  # simulated seconds for the whole episode
+    control_dt: float = 0.1  # s per control step (10 Hz)
+    reground_every_s: float = 1.0  # re-observe and re-ground while driving
+    map_half_extent_m: float = 32.0  # the costmap is a square of this half-size around the start
+    k_candidates: int = 5
+    min_separation_m: float = 1.0  # NMS between candidate peaks
+    refusal_threshold: float = 0.35
+    look_around_views: int = 6
+    goal_tolerance_m: float = 0.25
+    max_fallbacks: int = 6
+    max_recoveries: int = 3  # per candidate, before falling back
+    seed: int = 0
+
+
+@dataclass
+class EpisodeResult:
+    outcome: str  # reached | refused | failed
+    reason: str
+    grounder: str
+    confidence: float  # best candidate score at the decision (fused affordance, [0, 1])
+    goal_xy: tuple[float, float] | None
+    fallbacks: list[dict] = field(default_factory=list)
+    path_length: float = 0.0  # metres driven
+    planned_length: float = 0.0  # metres of the first successful plan
+    collisions: int = 0
+    decision_ms: float = 0.0  # first decision: grounding + map update + candidates + plan (wall ms)
+    wall_s: float = 0.0
+    sim_time_s: float = 0.0
+    looked_around: bool = False
+    candidates: list[dict] = field(default_factory=list)  # at the first decision
+    trajectory: list[tuple[float, float, float, float]] = field(default_factory=list, repr=False)  # (t, x, y, yaw)
+    first_peak_uv: tuple[int, int] | None = None  # the first heatmap's peak pixel (grounding_hit)
+    events: list[str] = field(default_factory=list)
+
+    @property
+    def trajectory_sha256(self) -> str:
+        """Hash of the pose sequence (rounded to 0.1 mm / 1e-4 rad): equal runs give equal hashes."""
+        arr = np.round(np.asarray(self.trajectory, dtype=np.float64).reshape(-1, 4), 4)
+        return hashlib.sha256(arr.tobytes()).hexdigest()
+
+    def to_json(self) -> dict:
+        d = asdict(self)
+        d.pop("trajectory")
+        d["trajectory_sha256"] = self.trajectory_sha256
+        d["final_pose"] = list(self.trajectory[-1][1:]) if self.trajectory else None
+        return d
+
+
+class _Fallback(Exception):
+    """The current candidate is given up; the reason goes into the result."""
+
+
+class Navigator:
+    """Drives `env`'s robot to where `grounder` says. `recorder` (mapnav.replay.Recorder) is optional."""
+
+    def __init__(self, env, grounder: Grounder, config: NavConfig | None = None, recorder=None,
+                 log=None) -> None:
+        from mapnav.sim.robot import MAX_OMEGA, MAX_V
+
+        self.env = env
+        self.grounder = grounder
+        self.config = config or NavConfig()
+        self.recorder = recorder
+        self.log = log or (lambda msg: None)
+        self.max_v, self.max_omega = MAX_V, MAX_OMEGA
+        start = env.pose
+        h = self.config.map_half_extent_m
+        self.costmap = CostMap((start.x - h, start.y - h), (2 * h, 2 * h), CostmapConfig())
+        self.policy = RefusalPolicy(self.config.refusal_threshold, self.config.look_around_views)
+        self.follower = RegulatedPurePursuit(MAX_V, MAX_OMEGA, FollowerConfig())
+        self.goal_checker = GoalChecker(self.config.goal_tolerance_m)
+        self._instruction = ""
+        self._result: EpisodeResult | None = None
+        self._last_ground_t = -math.inf
+
+    # ---- perception ----------------------------------------------------------------------------
+
+    def observe_and_ground(self) -> Heatmap:
+        frame = self.env.observe()
+        heat = self.grounder.predict(frame.rgb, self._instruction)
+        self.costmap.update(frame, heat.values)
+        self._last_ground_t = self.env.time
+        if self.recorder is not None:
+            self.recorder.log_frame(frame, heat.values)
+            self._log_map()
+        return heat
+
+    def _log_map(self) -> None:
+        cm = self.costmap
+        known = np.nonzero((cm.cost != 255) | (cm.affordance_weight > 0))
+        if len(known[0]) == 0:
+            return
+        i0, i1 = known[0].min(), known[0].max() + 1
+        j0, j1 = known[1].min(), known[1].max() + 1
+        origin = (cm.origin_xy[0] + j0 * cm.resolution, cm.origin_xy[1] + i0 * cm.resolution)
+        self.recorder.log_costmap(np.asarray(cm.cost[i0:i1, j0:j1]), cm.affordance[i0:i1, j0:j1], origin,
+                                  cm.resolution)
+
+    def _event(self, text: str, level: str = "INFO") -> None:
+        self.log(text)
+        self._result.events.append(f"t={self.env.time:.1f}s {text}")
+        if self.recorder is not None:
+            self.recorder.set_time(self.env.time)
+            self.recorder.log_event(text, level)
+
+    def candidates(self, exclude: list[tuple[float, float]] = ()) -> list[GoalCandidate]:
+        cands = select_goals(self.costmap, self.env.pose, k=self.config.k_candidates,
+                             min_separation_m=self.config.min_separation_m)
+        sep = self.config.min_separation_m
+        return [c for c in cands if all(math.hypot(c.peak_xy[0] - x, c.peak_xy[1] - y) >= sep for x, y in exclude)]
+
+    # ---- motion --------------------------------------------------------------------------------
+
+    def _step(self, v: float, omega: float, duration: float | None = None) -> None:
+        self.env.step(v, omega, duration or self.config.control_dt)
+        p = self.env.pose
+        self._result.trajectory.append((round(self.env.time, 4), p.x, p.y, p.yaw))
+        if self.recorder is not None:
+            self.recorder.log_pose(self.env.time, p.x, p.y, p.yaw, v)
+
+    def _time_left(self) -> float:
+        return self.config.max_time_s - self.env.time
+
+    def _turn_to(self, yaw: float) -> None:
+        """Rotate in place to `yaw` (proportional, saturated), bounded in time."""
+        for _ in range(int(2 * math.pi / (self.max_omega * self.config.control_dt)) + 20):
+            err = wrap_angle(yaw - self.env.pose.yaw)
+            if abs(err) < 0.05 or self._time_left() <= 0:
+                break
+            self._step(0.0, float(np.clip(2.5 * err, -self.max_omega, self.max_omega)))
+        self._step(0.0, 0.0)
+
+    def _plan(self, cand: GoalCandidate):
+        from planners import GridCostmap, plan
+
+        cost, origin, res = self.costmap.planner_grid()
+        p = self.env.pose
+        return plan(GridCostmap(cost, origin, res), (p.x, p.y, p.yaw), (cand.x, cand.y, None),
+                    planner=self.config.planner, time_budget_s=self.config.planning_budget_s,
+                    seed=self.config.seed)
+
+    def _path_still_free(self, path: np.ndarray) -> bool:
+        from planners import GridCostmap
+        from planners.traversal import polyline_is_free
+
+        cost, origin, res = self.costmap.planner_grid()
+        # Only the part ahead of the robot matters.
+        d = np.hypot(path[:, 0] - self.env.pose.x, path[:, 1] - self.env.pose.y)
+        ahead = path[int(np.argmin(d)):, :2]
+        return polyline_is_free(GridCostmap(cost, origin, res), ahead[:: max(1, len(ahead) // 200)])
+
+    def _drive(self, cand: GoalCandidate, path: np.ndarray) -> None:
+        """Follow `path` to `cand`; returns when reached; raises _Fallback to give the candidate up."""
+        cfg = self.config
+        progress = ProgressChecker(required_movement=0.1, time_allowance=5.0)
+        recoveries = default_recoveries(self.max_v, self.max_omega)
+        n_recoveries = 0
+        self.follower.reset()
+        while True:
+            if self._time_left() <= 0:
+                raise TimeoutError(f"time limit of {cfg.max_time_s:.0f} s reached before the goal")
+            pose = self.env.pose
+            if self.env.tipped:
+                raise RuntimeError("the robot tipped over")
+            if self.goal_checker.is_reached(pose, (cand.x, cand.y)):
+                self._step(0.0, 0.0)
+                return
+            if self.env.time - self._last_ground_t >= cfg.reground_every_s:
+                self.observe_and_ground()
+                if self.costmap.cost_at((cand.x, cand.y)) >= INSCRIBED and self.costmap.cost_at((cand.x, cand.y)) != 255:
+                    raise _Fallback("its goal became occupied in the updated map")
+                if not self._path_still_free(path):
+                    self._event("the map changed under the path: replanning")
+                    res = self._plan(cand)
+                    if not res.success:
+                        raise _Fallback(f"replanning failed: {res.reason}")
+                    path = res.path
+                    self.follower.reset()
+                    if self.recorder is not None:
+                        self.recorder.log_path(path)
+            if progress.is_stuck(pose, self.env.time):
+                if n_recoveries >= cfg.max_recoveries:
+                    raise _Fallback(f"stuck after {n_recoveries} recoveries")
+                rec = recoveries[n_recoveries % len(recoveries)]
+                n_recoveries += 1
+                self._event(f"no progress for {progress.time_allowance:.0f} s: recovery {rec.name}", "WARN")
+                for v, w, dur in rec.commands:
+                    for _ in range(max(1, round(dur / cfg.control_dt))):
+                        self._step(v, w)
+                progress.reset()
+                self.observe_and_ground()
+                res = self._plan(cand)
+                if not res.success:
+                    raise _Fallback(f"replanning after recovery failed: {res.reason}")
+                path = res.path
+                self.follower.reset()
+                continue
+            v, w = self.follower.compute_command(pose, path, self.costmap.obstacle_distance((pose.x, pose.y)))
+            self._step(v, w)
+
+    # ---- the episode ---------------------------------------------------------------------------
+
+    def run(self, instruction: str) -> EpisodeResult:
+        from mapnav.grounding import validate_instruction
+
+        cfg = self.config
+        self._instruction = validate_instruction(instruction)
+        t_wall = time.perf_counter()
+        name = getattr(self.grounder, "name", type(self.grounder).__name__)
+        self._result = r = EpisodeResult(outcome=FAILED, reason="", grounder=name, confidence=0.0, goal_xy=None)
+        p = self.env.pose
+        r.trajectory.append((round(self.env.time, 4), p.x, p.y, p.yaw))
+        try:
+            self._run(r, t_wall)
+        except TimeoutError as exc:
+            r.outcome, r.reason = FAILED, str(exc)
+        except RuntimeError as exc:
+            r.outcome, r.reason = FAILED, str(exc)
+        r.collisions = self.env.collisions
+        traj = np.asarray(r.trajectory)[:, 1:3]
+        r.path_length = float(np.hypot(*np.diff(traj, axis=0).T).sum()) if len(traj) > 1 else 0.0
+        r.sim_time_s = round(self.env.time, 3)
+        r.wall_s = round(time.perf_counter() - t_wall, 3)
+        level = "INFO" if r.outcome == REACHED else "WARN"
+        self._event(f"{r.outcome}: {r.reason}", level)
+        return r
+
+    def _run(self, r: EpisodeResult, t_wall: float) -> None:
+        cfg = self.config
+        t0 = time.perf_counter()
+        heat = self.observe_and_ground()
+        r.first_peak_uv = (heat.peak.u, heat.peak.v)
+        cands = self.candidates()
+        best = cands[0].score if cands else None
+        decision = self.policy.decide(best, looked_around=False)
+        grounding_ms = (time.perf_counter() - t0) * 1000.0
+        if decision.action == LOOK_AROUND:
+            r.looked_around = True
+            self._event(f"best match {decision.best_score:.2f} < {cfg.refusal_threshold:.2f}: looking around")
+            start_yaw = self.env.pose.yaw
+            for yaw in self.policy.look_around_yaws(start_yaw):
+                self._turn_to(yaw)
+                self.observe_and_ground()
+            self._turn_to(start_yaw)
+            cands = self.candidates()
+            best = cands[0].score if cands else None
+            decision = self.policy.decide(best, looked_around=True)
+        r.confidence = round(float(decision.best_score), 4)
+        r.candidates = [{"rank": c.rank, "x": round(c.x, 3), "y": round(c.y, 3), "score": round(c.score, 4)}
+                        for c in cands]
+        if self.recorder is not None:
+            self.recorder.log_confidence(decision.best_score)
+            self.recorder.log_candidates(cands)
+        if decision.action != ACCEPT:
+            r.outcome, r.reason = REFUSED, decision.refusal.reason
+            r.decision_ms = round(grounding_ms, 2)
+            return
+        self._event(f"{len(cands)} candidate(s); best {cands[0].score:.2f} at ({cands[0].x:.2f}, {cands[0].y:.2f})")
+
+        failed: list[tuple[float, float]] = []
+        first_plan = True
+        while True:
+            if not cands:
+                tried = len(r.fallbacks)
+                r.outcome = FAILED
+                r.reason = (f"no reachable goal: all {tried} candidate(s) failed" if tried
+                            else "no candidate goal could be placed on free space")
+                return
+            cand = cands[0]
+            t_plan = time.perf_counter()
+            res = self._plan(cand)
+            if first_plan:
+                r.decision_ms = round(grounding_ms + (time.perf_counter() - t_plan) * 1000.0, 2)
+            try:
+                if not res.success:
+                    raise _Fallback(f"planning failed: {res.reason}")
+                if first_plan or r.planned_length == 0.0:
+                    r.planned_length = round(float(res.length_m), 3)
+                first_plan = False
+                r.goal_xy = (round(cand.x, 3), round(cand.y, 3))
+                self._event(f"planned {res.length_m:.2f} m to candidate #{cand.rank} "
+                            f"({cand.x:.2f}, {cand.y:.2f}) score {cand.score:.2f} in {res.planning_ms:.0f} ms")
+                if self.recorder is not None:
+                    self.recorder.log_path(res.path)
+                self._drive(cand, res.path)
+                r.outcome = REACHED
+                r.reason = f"reached candidate #{cand.rank} (score {cand.score:.2f}) within {cfg.goal_tolerance_m} m"
+                return
+            except _Fallback as fb:
+                first_plan = False
+                failed.append(cand.peak_xy)
+                r.fallbacks.append({"rank": cand.rank, "goal_xy": [round(cand.x, 3), round(cand.y, 3)],
+                                    "score": round(cand.score, 4), "reason": str(fb)})
+                self._event(f"fallback: candidate #{cand.rank} given up ({fb})", "WARN")
+                if len(r.fallbacks) > cfg.max_fallbacks:
+                    r.outcome, r.reason = FAILED, f"gave up after {len(r.fallbacks)} fallbacks"
+                    return
+                cands = [c for c in self.candidates(exclude=failed) if c.score >= cfg.refusal_threshold * 0.5]
+                if self.recorder is not None:
+                    self.recorder.log_candidates(cands)

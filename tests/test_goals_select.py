@@ -1,0 +1,103 @@
+import math
+
+import numpy as np
+import pytest
+
+from mapnav.errors import MapnavError
+from mapnav.geometry import Pose2D
+from mapnav.goals import ACCEPT, LOOK_AROUND, REFUSE, RefusalPolicy, select_goals
+from mapnav.mapping import CostMap
+from mapnav.mapping.costmap import CELL_FREE, CELL_OCCUPIED, INSCRIBED
+from test_mapping_frames import make_frame
+
+
+def _free_map(size=8.0):
+    cm = CostMap((0.0, 0.0), (size, size))
+    cm.set_occupancy(np.argwhere(np.ones(cm.shape, bool)), CELL_FREE)
+    return cm
+
+
+def _blob(cm, xy, value, sigma=0.15):
+    g = cm.cell_to_world(np.argwhere(np.ones(cm.shape, bool))).reshape(cm.height, cm.width, 2)
+    return value * np.exp(-((g - np.asarray(xy)) ** 2).sum(-1) / (2 * sigma**2))
+
+
+def _with_heat(cm, *blobs):
+    heat = np.maximum.reduce([_blob(cm, xy, v) for xy, v in blobs])
+    cm.fuse_affordance(heat, np.ones(cm.shape, np.float32))
+    return cm
+
+
+def test_separated_peaks_are_kept_close_ones_suppressed_best_first():
+    cm = _with_heat(_free_map(), ((2.0, 2.0), 0.9), ((6.0, 2.0), 0.7), ((2.4, 2.3), 0.8), ((4.0, 6.0), 0.5))
+    goals = select_goals(cm, Pose2D(4.0, 4.0, 0.0), k=5, min_separation_m=1.0)
+    peaks = [g.peak_xy for g in goals]
+    assert [g.rank for g in goals] == list(range(len(goals)))
+    assert len(goals) == 3  # (2.4, 2.3) is 0.5 m from the best peak: suppressed
+    assert [round(g.score, 1) for g in goals] == [0.9, 0.7, 0.5]
+    for (px, py), (ex, ey) in zip(peaks, [(2.0, 2.0), (6.0, 2.0), (4.0, 6.0)]):
+        assert math.hypot(px - ex, py - ey) < 0.15
+    for g in goals:  # free peak: the goal sits on its mass, facing along the approach
+        assert math.hypot(g.x - g.mass_xy[0], g.y - g.mass_xy[1]) < 0.05 and g.goal_cost == 0
+    assert len(select_goals(cm, Pose2D(4.0, 4.0, 0.0), k=2)) == 2
+    assert len(select_goals(cm, Pose2D(4.0, 4.0, 0.0), min_separation_m=0.3)) == 4
+
+
+def test_peak_on_an_obstacle_gets_a_free_goal_on_the_robot_side():
+    cm = _free_map()
+    ii, jj = np.nonzero(np.ones(cm.shape, bool))
+    xy = cm.cell_to_world(np.stack([ii, jj], 1))
+    chair = (np.abs(xy[:, 0] - 5.0) <= 0.25) & (np.abs(xy[:, 1] - 4.0) <= 0.25)
+    cm.set_occupancy(np.stack([ii, jj], 1)[chair], CELL_OCCUPIED)
+    _with_heat(cm, ((5.0, 4.0), 0.8))
+    robot = Pose2D(2.0, 4.0, 0.0)
+    [g] = select_goals(cm, robot, k=1)
+    assert math.hypot(g.peak_xy[0] - 5.0, g.peak_xy[1] - 4.0) < 0.1
+    assert cm.cost_at((g.x, g.y)) < 128  # free enough to stand on
+    assert g.x < 5.0 - 0.25 and abs(g.y - 4.0) < 0.3  # in front of the chair, facing the robot's side
+    assert g.offset_m < 1.0
+    assert abs(g.yaw) < 0.3  # facing the peak (+x)
+
+
+def test_unknown_cells_can_be_goals_unless_forbidden():
+    cm = CostMap((0.0, 0.0), (6.0, 6.0))  # never observed: all unknown
+    _with_heat(cm, ((4.0, 3.0), 0.6))
+    [g] = select_goals(cm, Pose2D(1.0, 3.0, 0.0))
+    assert g.goal_cost == 255
+    assert select_goals(cm, Pose2D(1.0, 3.0, 0.0), allow_unknown=False) == []
+
+
+def test_goals_from_a_real_projected_heatmap():
+    cm = CostMap((-2.0, -4.0), (10.0, 8.0))
+    f = make_frame(boxes=[(3.0, -0.4, 0.0, 3.4, 0.4, 0.8)])
+    hm = (f.seg == 1).astype(np.float32) * 0.9  # "the box": heat on the box's pixels
+    cm.update(f, hm)
+    goals = select_goals(cm, f.robot_pose, k=3)
+    assert goals and goals[0].score > 0.5
+    g = goals[0]
+    assert abs(g.peak_xy[0] - 3.0) < 0.2  # heat lands on the box face (its footprint boundary)
+    assert cm.cost_at((g.x, g.y)) < INSCRIBED
+    assert g.x < 3.0 - 0.2  # stands in front of the box
+
+
+def test_refusal_policy_sequence():
+    p = RefusalPolicy(threshold=0.4, look_around_views=6)
+    assert p.decide(0.7, looked_around=False).action == ACCEPT
+    d = p.decide(0.2, looked_around=False)
+    assert d.action == LOOK_AROUND and d.refusal is None
+    d = p.decide(0.2, looked_around=True)
+    assert d.action == REFUSE and d.refusal.confidence == pytest.approx(0.2)
+    assert "0.20" in d.refusal.reason and "0.40" in d.refusal.reason and "\n" not in d.refusal.reason
+    assert p.decide(0.45, looked_around=True).action == ACCEPT
+    d = p.decide(None, looked_around=True)
+    assert d.action == REFUSE and "nothing" in d.refusal.reason
+    assert RefusalPolicy(0.4, look_around_views=0).decide(0.1, looked_around=False).action == REFUSE
+
+
+def test_look_around_yaws_cover_the_circle():
+    yaws = RefusalPolicy(look_around_views=6).look_around_yaws(0.5)
+    assert len(yaws) == 5
+    steps = np.diff(np.unwrap([0.5, *yaws]))
+    assert np.allclose(steps, math.pi / 3)
+    with pytest.raises(MapnavError):
+        RefusalPolicy(threshold=1.5)

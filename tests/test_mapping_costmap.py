@@ -1,0 +1,147 @@
+import math
+
+import numpy as np
+import pytest
+
+from mapnav.errors import MapnavError
+from mapnav.geometry import Pose2D
+from mapnav.mapping import CostMap, CostmapConfig, inflation_cost
+from mapnav.mapping.costmap import CELL_FREE, CELL_OCCUPIED, CELL_UNKNOWN, INSCRIBED, LETHAL, NO_INFORMATION
+from test_mapping_frames import make_frame
+
+BOX = (2.0, -0.5, 0.0, 2.5, 0.5, 0.6)
+
+
+def _state(cm, x, y):
+    i, j = cm.world_to_cell((x, y))
+    return int(cm.occupancy[i, j])
+
+
+def test_cell_layout_matches_the_planner_contract():
+    cm = CostMap((-1.0, 2.0), (3.0, 2.0))
+    cost, origin, res = cm.planner_grid()
+    assert cost.dtype == np.uint8 and cost.shape == (40, 60) and origin == (-1.0, 2.0) and res == 0.05
+    assert tuple(cm.world_to_cell((-1.0 + 0.07, 2.0 + 0.12))) == (2, 1)  # row from y, column from x
+    assert np.allclose(cm.cell_to_world((2, 1)), (-1.0 + 0.075, 2.0 + 0.125))
+    assert (cost == NO_INFORMATION).all()  # nothing observed yet
+
+
+def test_box_is_marked_floor_cleared_and_unseen_stays_unknown():
+    cm = CostMap((-2.0, -4.0), (10.0, 8.0))
+    cm.update(make_frame(Pose2D(0.0, 0.0, 0.0), boxes=[BOX]))
+    assert _state(cm, 2.01, 0.0) == CELL_OCCUPIED  # the box face
+    assert _state(cm, 2.01, 0.3) == CELL_OCCUPIED
+    assert _state(cm, 1.0, 0.0) == CELL_FREE  # floor in front of it
+    assert _state(cm, 1.5, 0.6) == CELL_FREE
+    assert _state(cm, 0.0, 0.0) == CELL_FREE  # the robot's own footprint
+    assert _state(cm, -1.5, 0.0) == CELL_UNKNOWN  # behind the camera
+    assert _state(cm, 1.0, 3.5) == CELL_UNKNOWN  # outside the field of view
+    assert _state(cm, 2.8, 0.0) == CELL_UNKNOWN  # shadow behind the 0.6 m box (rays above 0.5 m)
+    assert _state(cm, 7.5, 0.0) == CELL_UNKNOWN  # beyond max_range (6 m)
+    cost, _, _ = cm.planner_grid()
+    i, j = cm.world_to_cell((2.01, 0.0))
+    assert cost[i, j] == LETHAL
+    i, j = cm.world_to_cell((1.0, 0.0))
+    assert cost[i, j] == 0
+    i, j = cm.world_to_cell((-1.5, 0.0))
+    assert cost[i, j] == NO_INFORMATION
+    assert cm.planner_grid(unknown_cost=0)[0][i, j] == 0
+
+
+def test_a_moved_obstacle_is_cleared_when_the_floor_is_seen_again():
+    cm = CostMap((-2.0, -4.0), (10.0, 8.0))
+    cm.update(make_frame(boxes=[BOX]))
+    assert _state(cm, 2.01, 0.0) == CELL_OCCUPIED
+    cm.update(make_frame())  # the box is gone
+    assert _state(cm, 2.01, 0.0) == CELL_FREE
+    assert _state(cm, 2.2, 0.0) == CELL_FREE
+    assert cm.cost_at((2.01, 0.0)) == 0
+
+
+def test_tall_things_out_of_band_are_not_obstacles():
+    cm = CostMap((-2.0, -4.0), (10.0, 8.0))
+    # A slab hanging from 1.9 m to 2.5 m is above the base; a 3 cm mat is floor.
+    cm.update(make_frame(boxes=[(2.0, -0.5, 1.9, 2.5, 0.5, 2.5), (1.0, -0.3, 0.0, 1.4, 0.3, 0.03)]))
+    assert (cm.occupancy != CELL_OCCUPIED).all()
+    assert _state(cm, 1.2, 0.0) == CELL_FREE
+
+
+def test_inflation_follows_the_nav2_formula_exactly():
+    cfg = CostmapConfig(inscribed_radius=0.2, inflation_radius=0.6, cost_scaling_factor=4.0)
+    cm = CostMap((0.0, 0.0), (4.0, 4.0), cfg)
+    cm.set_occupancy(np.argwhere(np.ones(cm.shape, bool)), CELL_FREE)
+    centre = np.array([40, 40])
+    cm.set_occupancy(centre[None], CELL_OCCUPIED)
+    cost = cm.planner_grid()[0]
+    assert cost[40, 40] == LETHAL
+    for di, dj in [(0, 1), (3, 0), (4, 0), (3, 3), (5, 0), (6, 2), (8, 0), (12, 0), (13, 0), (10, 7)]:
+        d = math.hypot(di, dj) * 0.05
+        if d <= 0.2 + 1e-9:
+            expected = INSCRIBED
+        elif d <= 0.6 + 1e-9:
+            expected = math.floor(252 * math.exp(-4.0 * (d - 0.2)))
+        else:
+            expected = 0
+        assert cost[40 + di, 40 + dj] == expected, (di, dj, d)
+    assert cost[40 + 5, 40] == math.floor(252 * math.exp(-4.0 * 0.05))  # 206
+    assert cost[40 + 13, 40] == 0
+    assert inflation_cost(np.array([0.0, 0.2, 0.25, 0.61]), cfg).tolist() == [254, 253, 206, 0]
+    assert cm.obstacle_distance(cm.cell_to_world(centre + (0, 8))) == pytest.approx(0.4, abs=1e-6)
+
+
+def test_unknown_cells_keep_255_unless_inflated_to_inscribed():
+    cm = CostMap((0.0, 0.0), (2.0, 2.0))
+    cm.set_occupancy(np.array([[20, 20]]), CELL_OCCUPIED)  # everything else unknown
+    cost = cm.planner_grid()[0]
+    assert cost[20, 20] == LETHAL
+    assert cost[20, 23] == INSCRIBED  # 0.15 m: inside the inscribed radius
+    assert cost[20, 26] == NO_INFORMATION  # 0.30 m: inflated below 253 -> stays unknown
+
+
+def test_affordance_accumulates_and_a_cold_reobservation_lowers_it():
+    cm = CostMap((-2.0, -4.0), (10.0, 8.0))
+    f_left, f_right = make_frame(Pose2D(0, 0, 0.5)), make_frame(Pose2D(0, 0, -0.5))
+    hot = np.full(f_left.shape, 0.8, np.float32)
+    cold = np.zeros(f_left.shape, np.float32)
+    left_cell, right_cell = (2.0, 1.1), (2.0, -1.1)
+    cm.update(f_left, hot)
+    a1 = cm.affordance
+    assert a1[tuple(cm.world_to_cell(left_cell))] == pytest.approx(0.8, abs=1e-5)
+    assert a1[tuple(cm.world_to_cell(right_cell))] == 0.0  # not seen yet
+    cm.update(f_right, hot)  # a look-around step: the second view adds its own cells
+    a2 = cm.affordance
+    assert a2[tuple(cm.world_to_cell(left_cell))] == pytest.approx(0.8, abs=1e-5)
+    assert a2[tuple(cm.world_to_cell(right_cell))] == pytest.approx(0.8, abs=1e-5)
+    assert (a2 > 0.5).sum() > (a1 > 0.5).sum() * 1.5
+    cm.update(f_right, cold)  # seen again, and it is not there
+    a3 = cm.affordance
+    assert a3[tuple(cm.world_to_cell(right_cell))] == pytest.approx(0.4, abs=1e-5)
+    assert a3[tuple(cm.world_to_cell(left_cell))] == pytest.approx(0.8, abs=1e-5)  # untouched
+
+
+def test_one_noisy_frame_does_not_dominate():
+    cm = CostMap((-2.0, -4.0), (10.0, 8.0))
+    f = make_frame()
+    cold = np.zeros(f.shape, np.float32)
+    noisy = cold.copy()
+    noisy[150:170, 100:120] = 1.0
+    for hm in (cold, cold, noisy, cold):
+        cm.update(f, hm)
+    assert 0.2 < cm.affordance.max() <= 0.25 + 1e-6  # 1 of 4 equal-weight views
+
+
+def test_a_close_look_outweighs_a_distant_one():
+    cm = CostMap((-2.0, -4.0), (12.0, 8.0))
+    far, near = make_frame(Pose2D(0, 0, 0)), make_frame(Pose2D(3.0, 0, 0))
+    cell = (5.0, 0.0)  # 5 m from the first camera, 2 m from the second
+    cm.update(far, np.ones(far.shape, np.float32))
+    cm.update(near, np.zeros(near.shape, np.float32))
+    w_far, w_near = 1 / (1 + (5 / 4) ** 2), 1 / (1 + (2 / 4) ** 2)
+    assert cm.affordance[tuple(cm.world_to_cell(cell))] == pytest.approx(w_far / (w_far + w_near), abs=0.03)
+
+
+def test_bad_config_is_a_clear_error():
+    with pytest.raises(MapnavError, match="inflation_radius"):
+        CostmapConfig(inscribed_radius=0.3, inflation_radius=0.2)
+    with pytest.raises(MapnavError, match="resolution"):
+        CostmapConfig(resolution=0.0)

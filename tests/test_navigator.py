@@ -1,0 +1,146 @@
+"""The closed loop with the real simulator, real costmap and real OMPL planner (oracle grounder)."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from mapnav.grounding import Heatmap, make_grounder
+from mapnav.navigator import REACHED, REFUSED, NavConfig, Navigator
+from mapnav.sim.env import SimEnv
+from mapnav.sim.world import load_world, load_world_file
+from mapnav.tasks.phrasings import parse
+from mapnav.tasks.regions import evaluate
+
+FIXTURES = Path(__file__).parent / "fixtures"
+
+
+def _run(world, instruction, grounder_factory=None, config=None, recorder=None):
+    with SimEnv(world) as env:
+        env.reset()
+        start = env.pose
+        oracle = make_grounder("oracle", world=world, start=start, frame_source=env.observe)
+        grounder = grounder_factory(oracle) if grounder_factory else oracle
+        result = Navigator(env, grounder, config or NavConfig(max_time_s=60.0), recorder=recorder).run(instruction)
+        return result, start
+
+
+def test_goto_between_the_sweepers_reaches_the_region():
+    world = load_world("sweepers")
+    result, start = _run(world, "free space between the sweepers")
+    assert result.outcome == REACHED, result.reason
+    region = evaluate(parse("free space between the sweepers"), world, start)
+    _, x, y, _ = result.trajectory[-1]
+    assert region.contains(x, y), (x, y, region.distance_to(x, y))
+    assert result.collisions == 0
+    assert result.fallbacks == []
+    # Driven about as far as the straight line to the goal: no wandering.
+    assert result.path_length < 1.5 * np.hypot(result.goal_xy[0] - start.x, result.goal_xy[1] - start.y) + 0.5
+
+
+def test_absent_target_looks_around_then_refuses():
+    world = load_world("sweepers")
+    result, _ = _run(world, "go to the grand piano")
+    assert result.outcome == REFUSED
+    assert result.looked_around
+    assert result.confidence < NavConfig().refusal_threshold
+    assert "below the threshold" in result.reason or "nothing" in result.reason
+    # It turned in place only: rotation, no travel.
+    assert result.path_length < 0.1
+
+
+class _PreferRight:
+    """Test grounder: the oracle's heatmap, with the right half of the image scored 1.0 and the left
+    0.8, so the fenced rug (on the right) is the best candidate and the open one the second."""
+
+    name = "oracle-prefer-right"
+
+    def __init__(self, oracle) -> None:
+        self.oracle = oracle
+
+    def predict(self, rgb, instruction):
+        values = self.oracle.predict(rgb, instruction).values.copy()
+        values[:, : values.shape[1] // 2] *= 0.8
+        return Heatmap(values)
+
+
+def test_fallback_when_the_best_region_is_fenced_off():
+    world = load_world_file(FIXTURES / "fenced_rugs.yaml")
+    result, start = _run(world, "free space on the rug", grounder_factory=_PreferRight)
+    assert result.outcome == REACHED, result.reason
+    assert len(result.fallbacks) >= 1
+    first = result.fallbacks[0]
+    pen = world.object("rug_pen").footprint()
+    from shapely.geometry import Point
+
+    assert pen.buffer(0.3).contains(Point(*first["goal_xy"])), first
+    _, x, y, _ = result.trajectory[-1]
+    assert world.object("rug_open").footprint().buffer(0.25).contains(Point(x, y)), (x, y)
+
+
+def test_recording_holds_the_entities(tmp_path):
+    from rerun.chunk import RrdReader
+
+    from mapnav import replay
+    from mapnav.replay import Recorder
+
+    world = load_world("sweepers")
+    path = tmp_path / "run.rrd"
+    with Recorder(path) as rec:
+        result, _ = _run(world, "free space between the sweepers", recorder=rec)
+    assert result.outcome == REACHED
+    assert path.is_file() and not list(tmp_path.glob(".*.tmp"))
+    reader = RrdReader(str(path))
+    chunks = list(reader.stream().to_chunks())
+    entities = {c.entity_path.lstrip("/") for c in chunks}
+    for name in (replay.CAMERA_RGB, replay.CAMERA_DEPTH, replay.CAMERA_OVERLAY, replay.CAMERA_HEATMAP,
+                 replay.MAP_COSTMAP, replay.MAP_AFFORDANCE, replay.MAP_CANDIDATES, replay.MAP_PATH,
+                 replay.MAP_TRAJECTORY, replay.EVENTS, replay.SCALAR_CONFIDENCE, replay.SCALAR_SPEED):
+        assert name in entities, name
+    texts = []
+    for c in chunks:
+        if c.entity_path.lstrip("/") == replay.EVENTS:
+            col = c.to_record_batch().column("TextLog:text")
+            texts += [str(v) for row in col.to_pylist() for v in (row or [])]
+    assert any("planned" in t for t in texts) and any("reached" in t for t in texts)
+    assert len(list(reader.blueprints())) >= 1
+
+
+def test_goto_cli_json_and_exit_codes():
+    ok = subprocess.run([sys.executable, "-m", "mapnav.cli", "goto", "free space between the sweepers",
+                         "--grounder", "oracle", "--json", "--max-time", "60"], capture_output=True, text=True)
+    assert ok.returncode == 0, ok.stderr[-2000:]
+    out = json.loads(ok.stdout.strip().splitlines()[-1])
+    for key in ("outcome", "reason", "grounder", "confidence", "goal_xy", "fallbacks", "path_length",
+                "distance_to_region", "collisions", "decision_ms", "wall_s", "trajectory_sha256"):
+        assert key in out, key
+    assert out["outcome"] == "reached" and out["distance_to_region"] == 0.0 and out["grounder"] == "oracle"
+    assert out["decision_ms"] > 0 and out["collisions"] == 0
+    assert "nanobind" not in ok.stderr and "Traceback" not in ok.stderr
+
+    refused = subprocess.run([sys.executable, "-m", "mapnav.cli", "goto", "go to the grand piano",
+                              "--grounder", "oracle", "--json"], capture_output=True, text=True)
+    assert refused.returncode == 3, refused.stderr[-2000:]
+    assert json.loads(refused.stdout.strip().splitlines()[-1])["outcome"] == "refused"
+
+
+@pytest.mark.parametrize("args, needle", [
+    (["goto", "   "], "instruction is empty"),
+    (["goto", "go to the chair", "--world", "atlantis"], "unknown world"),
+    (["goto", "go to the chair", "--planner", "astar9"], "unknown planner"),
+    (["goto", "go to the chair", "--grounder", "magic"], "unknown grounder"),
+    (["goto", "go to the chair", "--start", "nan,0,0"], "NaN"),
+    (["goto", "go to the chair", "--start", "100,100,0"], "outside"),
+])
+def test_goto_bad_input_is_one_line_and_exit_2(args, needle):
+    p = subprocess.run([sys.executable, "-m", "mapnav.cli", *args, "--grounder" if "--grounder" not in args else "--json",
+                        *(["oracle"] if "--grounder" not in args else [])], capture_output=True, text=True)
+    assert p.returncode == 2, (p.returncode, p.stderr)
+    lines = [ln for ln in p.stderr.strip().splitlines() if "pybullet build time" not in ln]
+    assert len(lines) == 1 and needle in lines[0], p.stderr
+    assert "Traceback" not in p.stderr

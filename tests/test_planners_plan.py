@@ -1,0 +1,119 @@
+"""plan() with every registry planner on a small maze of 1-cell walls (6 x 6 m, 0.05 m cells)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from planners import LETHAL, PLANNERS, GridCostmap, PlannerInputError, grid_astar, plan
+from planners.traversal import polyline_is_free
+
+RES = 0.05
+WALL_A_X, GAP_A = 2.0, (5.0, 5.5)  # wall at x in [2.0, 2.05), open for y in [5.0, 5.5)
+WALL_B_X, GAP_B = 4.0, (0.5, 1.0)
+START, GOAL = (0.5, 3.0, 0.0), (5.5, 3.0, 0.0)
+
+
+def _maze(enclose_goal: bool = False) -> GridCostmap:
+    cost = np.zeros((120, 120), np.uint8)
+    for wall_x, (lo, hi) in ((WALL_A_X, GAP_A), (WALL_B_X, GAP_B)):
+        j = round(wall_x / RES)
+        cost[:, j] = LETHAL
+        cost[round(lo / RES):round(hi / RES), j] = 0
+    if enclose_goal:  # a 1-cell ring around the goal, x, y in [5.0, 5.95] x [2.5, 3.5]
+        i0, i1, j0, j1 = 50, 70, 100, 119
+        cost[i0, j0:j1 + 1] = cost[i1, j0:j1 + 1] = LETHAL
+        cost[i0:i1 + 1, j0] = cost[i0:i1 + 1, j1] = LETHAL
+    return GridCostmap(cost, (0.0, 0.0), RES)
+
+
+def _crossings_y(path_xy: np.ndarray, wall_x: float) -> np.ndarray:
+    """y where the path crosses the vertical line x = wall_x + RES / 2 (the wall's centre)."""
+    x = path_xy[:, 0] - (wall_x + RES / 2)
+    k = np.nonzero(np.sign(x[:-1]) != np.sign(x[1:]))[0]
+    t = x[k] / (x[k] - x[k + 1])
+    return path_xy[k, 1] + t * (path_xy[k + 1, 1] - path_xy[k, 1])
+
+
+@pytest.mark.parametrize("name", list(PLANNERS))
+def test_every_planner_solves_the_maze_through_the_gaps(name: str) -> None:
+    cm = _maze()
+    r = plan(cm, START, GOAL, planner=name, time_budget_s=0.3, seed=1)
+    assert r.success, r.reason
+    assert r.status == "solved" and r.planner == name
+    xy = r.path[:, :2]
+    assert np.allclose(r.path[0], START) and np.allclose(r.path[-1, :2], GOAL[:2], atol=0.05)
+    assert np.max(np.hypot(*np.diff(xy, axis=0).T)) <= RES + 1e-9  # dense: about one cell apart
+    assert polyline_is_free(cm, xy)
+    assert all(cm.is_free(x, y) for x, y in xy)
+    for wall_x, (lo, hi) in ((WALL_A_X, GAP_A), (WALL_B_X, GAP_B)):
+        ys = _crossings_y(xy, wall_x)
+        assert len(ys) >= 1 and np.all((ys >= lo) & (ys < hi)), (wall_x, ys)
+    astar = grid_astar(cm, START[:2], GOAL[:2], cost_weight=1.0)
+    assert r.length_m < 1.25 * astar.length_m  # shortcut, not a random walk
+    assert r.length_m == pytest.approx(np.hypot(*np.diff(xy, axis=0).T).sum())
+
+
+@pytest.mark.parametrize("name", list(PLANNERS))
+def test_every_planner_reports_an_enclosed_goal_as_failure(name: str) -> None:
+    r = plan(_maze(enclose_goal=True), START, GOAL, planner=name, time_budget_s=0.15, seed=0)
+    assert not r.success and r.status == "no_solution" and len(r.path) == 0
+    assert "no exact solution" in r.reason
+
+
+def test_invalid_goal_and_start_are_reported_not_moved() -> None:
+    cm = _maze()
+    r = plan(cm, START, (WALL_A_X + 0.01, 3.0, 0.0))
+    assert not r.success and r.status == "invalid_goal" and "lethal" in r.reason and len(r.path) == 0
+    r = plan(cm, START, (7.0, 3.0, None))
+    assert not r.success and r.status == "invalid_goal" and "outside the map" in r.reason
+    r = plan(cm, (WALL_B_X + 0.02, 0.1, 0.0), GOAL)
+    assert not r.success and r.status == "invalid_start"
+
+
+def test_unknown_names_list_the_valid_ones() -> None:
+    with pytest.raises(PlannerInputError, match="valid: rrtconnect, rrtstar, informed_rrtstar, bitstar, prmstar"):
+        plan(_maze(), START, GOAL, planner="astar9000")
+    with pytest.raises(PlannerInputError, match="valid: se2, reeds_shepp, dubins"):
+        plan(_maze(), START, GOAL, space="holonomic")
+    with pytest.raises(PlannerInputError, match="symmetric"):
+        plan(_maze(), START, GOAL, planner="prmstar", space="dubins")
+
+
+def test_rrtconnect_is_deterministic_with_a_seed() -> None:
+    cm = _maze()
+    a = plan(cm, START, GOAL, seed=7)
+    b = plan(cm, START, GOAL, seed=7)
+    c = plan(cm, START, GOAL, seed=8)
+    assert a.success and b.success and c.success
+    assert np.array_equal(a.path, b.path)
+    assert not np.array_equal(a.path, c.path)
+
+
+@pytest.mark.parametrize("space", ["reeds_shepp", "dubins"])
+@pytest.mark.parametrize("goal_yaw", [np.pi / 2, None])
+def test_car_like_spaces_give_valid_paths(space: str, goal_yaw: float | None) -> None:
+    cost = np.zeros((120, 120), np.uint8)
+    cost[0:80, 60] = LETHAL  # one 1-cell wall to go around, open above y = 4 m
+    cm = GridCostmap(cost, (0.0, 0.0), RES)
+    r = plan(cm, (1.5, 1.0, 0.0), (4.5, 1.0, goal_yaw), space=space, turning_radius_m=0.4, time_budget_s=1.0)
+    assert r.success, r.reason
+    assert polyline_is_free(cm, r.path[:, :2])
+    assert np.allclose(r.path[-1, :2], (4.5, 1.0), atol=0.06)
+    if goal_yaw is not None:
+        assert abs(np.angle(np.exp(1j * (r.path[-1, 2] - goal_yaw)))) < 0.1
+    assert np.max(_crossings_y(r.path[:, :2], 3.0)) >= 4.0  # went over the wall's end
+    step = np.hypot(*np.diff(r.path[:, :2], axis=0).T)
+    assert step.max() <= 2 * RES
+
+
+def test_cost_weight_steers_the_path_out_of_a_costly_band() -> None:
+    cost = np.zeros((120, 120), np.uint8)
+    cost[0:90, 40:80] = 200  # a costly (not lethal) band x in [2, 4), y < 4.5; free above
+    cm = GridCostmap(cost, (0.0, 0.0), RES)
+    cheap = plan(cm, (1.0, 1.0, 0.0), (5.0, 1.0, None), planner="rrtstar", cost_weight=0.0, time_budget_s=0.4)
+    careful = plan(cm, (1.0, 1.0, 0.0), (5.0, 1.0, None), planner="rrtstar", cost_weight=10.0, time_budget_s=0.4)
+    assert cheap.success and careful.success
+    assert cheap.length_m < 4.2  # straight through
+    assert careful.path[:, 1].max() > 4.5  # around the band's top
+    assert careful.cost < 0.6 * (4.0 + 10.0 * 2.0 * 200 / 252)  # far below the straight line's J

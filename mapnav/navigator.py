@@ -31,6 +31,7 @@ from mapnav.grounding import Grounder, Heatmap
 from mapnav.mapping.costmap import INSCRIBED, CostMap, CostmapConfig
 
 REACHED, REFUSED, FAILED = "reached", "refused", "failed"
+DEFAULT_REFUSAL_THRESHOLD = 0.35  # for grounders that do not carry their own
 
 
 @dataclass(frozen=True)
@@ -43,7 +44,7 @@ class NavConfig:
     map_half_extent_m: float = 32.0  # the costmap is a square of this half-size around the start
     k_candidates: int = 5
     min_separation_m: float = 1.0  # NMS between candidate peaks
-    refusal_threshold: float = 0.35
+    refusal_threshold: float | None = None  # None: the grounder's own (`refuse_threshold`), else 0.35
     look_around_views: int = 6
     goal_tolerance_m: float = 0.25
     max_fallbacks: int = 6
@@ -105,7 +106,11 @@ class Navigator:
         start = env.pose
         h = self.config.map_half_extent_m
         self.costmap = CostMap((start.x - h, start.y - h), (2 * h, 2 * h), CostmapConfig())
-        self.policy = RefusalPolicy(self.config.refusal_threshold, self.config.look_around_views)
+        threshold = self.config.refusal_threshold
+        if threshold is None:
+            threshold = float(getattr(grounder, "refuse_threshold", DEFAULT_REFUSAL_THRESHOLD))
+        self.refusal_threshold = threshold
+        self.policy = RefusalPolicy(threshold, self.config.look_around_views)
         self.follower = RegulatedPurePursuit(MAX_V, MAX_OMEGA, FollowerConfig())
         self.goal_checker = GoalChecker(self.config.goal_tolerance_m)
         self._instruction = ""
@@ -275,7 +280,7 @@ class Navigator:
         grounding_ms = (time.perf_counter() - t0) * 1000.0
         if decision.action == LOOK_AROUND:
             r.looked_around = True
-            self._event(f"best match {decision.best_score:.2f} < {cfg.refusal_threshold:.2f}: looking around")
+            self._event(f"best match {decision.best_score:.2f} < {self.refusal_threshold:.2f}: looking around")
             start_yaw = self.env.pose.yaw
             for yaw in self.policy.look_around_yaws(start_yaw):
                 self._turn_to(yaw)
@@ -334,6 +339,6 @@ class Navigator:
                 if len(r.fallbacks) > cfg.max_fallbacks:
                     r.outcome, r.reason = FAILED, f"gave up after {len(r.fallbacks)} fallbacks"
                     return
-                cands = [c for c in self.candidates(exclude=failed) if c.score >= cfg.refusal_threshold * 0.5]
+                cands = [c for c in self.candidates(exclude=failed) if c.score >= self.refusal_threshold * 0.5]
                 if self.recorder is not None:
                     self.recorder.log_candidates(cands)

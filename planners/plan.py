@@ -10,9 +10,15 @@ Order of work, and why:
    a fixed sample sequence. OMPL's log is silenced during the call (it would print "random
    generation already started" on every reseed, and planner chatter).
 4. Solve; only an exact solution counts (approximate ones are failures).
-5. Shortcut with `PathSimplifier(si, goal, CostmapObjective).partialShortcutPath`, which respects
-   the objective (`simplifySolution()` would ignore it and cut through inflated cost).
-6. Densify to about one cell spacing and re-validate the dense path cell by cell.
+5. Shortcut. se2: our deterministic J-respecting string pulling (planners.shortcut; OMPL's
+   partialShortcutPath tried only a handful of random, short-range shortcuts on RRTConnect's 3-5
+   state paths and left a 38.9 m detour to a goal 2.9 m away in plain sight), then vertex
+   relaxation into cheaper cells. Curved spaces: `PathSimplifier(si, goal, CostmapObjective).
+   partialShortcutPath`, which respects the objective (`simplifySolution()` would ignore it).
+6. Planners with `best_of` > 1 (rrtconnect) restart with seeds derived from `seed` while time is
+   left, and keep the path of lowest J after PRESELECT_ROUNDS pulling rounds: the restarts find
+   other homotopy classes (around an obstacle on the other side), which no shortcutting can.
+7. Densify to about one cell spacing and re-validate the dense path cell by cell.
 """
 
 from __future__ import annotations
@@ -27,13 +33,14 @@ from planners.errors import PlannerInputError
 from planners.registry import (DEFAULT_PLANNER, OBJECTIVE_COSTMAP, OBJECTIVE_PATH_LENGTH, PlannerSpec,
                                get_planner_spec)
 from planners.result import INVALID_GOAL, INVALID_PATH, INVALID_START, NO_SOLUTION, SOLVED, PlanResult
-from planners.shortcut import shortcut_path
+from planners.shortcut import relax_vertices, shortcut_path
 from planners.spaces import SpaceSpec, get_space_spec, make_space
 from planners.traversal import polyline_cost, polyline_is_free, segment_is_free
 
 DEFAULT_GOAL_TOLERANCE = 0.05  # state-space distance (metres; se2 adds 0.5 * |yaw error|)
 FREE_YAW_HEADINGS = 8  # curved spaces, goal yaw None: goal states at this many headings
-SHORTCUT_ROUNDS = 6  # partialShortcutPath rounds (stops early once a round changes nothing)
+SHORTCUT_ROUNDS = 6  # curved spaces: partialShortcutPath rounds (stops early once a round changes nothing)
+PRESELECT_ROUNDS = 2  # se2 restarts: string-pull rounds before comparing J (the winner gets the full pass)
 
 
 def plan(costmap: GridCostmap, start: tuple[float, float, float], goal: tuple[float, float, float | None],
@@ -122,7 +129,7 @@ def _solve(costmap, start, goal, spec, space_spec, time_budget_s, seed, goal_tol
     from planners.objective import CostmapObjective
     from planners.validity import install_validity
 
-    ou.RNG.setSeed(seed + 1)
+    ou.RNG.setSeed(attempt_seed(seed, 0))
     curved = space_spec.curved
     space = make_space(space_spec.name, costmap, turning_radius_m)
     ss = og.SimpleSetup(space)
@@ -158,28 +165,52 @@ def _solve(costmap, start, goal, spec, space_spec, time_budget_s, seed, goal_tol
         ss.setOptimizationObjective(objective)
     elif search_objective == OBJECTIVE_PATH_LENGTH:
         ss.setOptimizationObjective(ob.PathLengthOptimizationObjective(si))
-    ss.setPlanner(spec.factory(si))
-    status = ss.solve(time_budget_s)
-    status_text = str(status)
-    if not ss.haveExactSolutionPath():
-        return None, status_text
-    path = ss.getSolutionPath()
-    import os
-    mode = os.environ.get("PSC_MODE", "ours")
-    if simplify and (curved or mode in ("ompl", "both")):
-        simplifier = og.PathSimplifier(si, ss.getGoal(), objective)
-        for _ in range(SHORTCUT_ROUNDS):
-            if not simplifier.partialShortcutPath(path):
+    deadline = time.perf_counter() + time_budget_s
+    best, best_cost, status_text = None, math.inf, ""
+    for k in range(spec.best_of):
+        remaining = deadline - time.perf_counter()
+        if k > 0:
+            if remaining <= 0:
                 break
-    states = [path.getState(k) for k in range(path.getStateCount())]
-    if curved:
-        return _densify_curve(space, states, costmap.resolution), status_text
-    xy = np.array([(s.getX(), s.getY()) for s in states], dtype=np.float64)
-    if math.hypot(xy[-1, 0] - gx, xy[-1, 1] - gy) > 1e-9 and segment_is_free(costmap, tuple(xy[-1]), (gx, gy)):
-        xy = np.vstack([xy, [gx, gy]])  # end exactly on the requested goal (within tolerance already)
-    if simplify and mode in ("ours", "both"):
-        xy = shortcut_path(costmap, xy, cost_weight)
-    return _densify_se2(xy, costmap.resolution, syaw, gyaw), status_text
+            ss.clear()  # drops the previous planner's data and the problem's stored solutions
+            ou.RNG.setSeed(attempt_seed(seed, k))
+        ss.setPlanner(spec.factory(si))
+        status = ss.solve(remaining)
+        if k == 0:
+            status_text = str(status)
+        if not ss.haveExactSolutionPath():
+            continue
+        path = ss.getSolutionPath()
+        if simplify and curved:  # curved motions are not straight chords: OMPL's J-aware shortcutting
+            simplifier = og.PathSimplifier(si, ss.getGoal(), objective)
+            for _ in range(SHORTCUT_ROUNDS):
+                if not simplifier.partialShortcutPath(path):
+                    break
+        states = [path.getState(i) for i in range(path.getStateCount())]
+        if curved:
+            xyyaw = _densify_curve(space, states, costmap.resolution)
+            candidate_cost = polyline_cost(costmap, xyyaw[:, :2], cost_weight)
+        else:
+            xy = np.array([(s.getX(), s.getY()) for s in states], dtype=np.float64)
+            if math.hypot(xy[-1, 0] - gx, xy[-1, 1] - gy) > 1e-9 and segment_is_free(costmap, tuple(xy[-1]), (gx, gy)):
+                xy = np.vstack([xy, [gx, gy]])  # end exactly on the requested goal (within tolerance already)
+            if simplify:
+                xy = shortcut_path(costmap, xy, cost_weight, max_rounds=PRESELECT_ROUNDS)
+            candidate_cost = polyline_cost(costmap, xy, cost_weight)
+            xyyaw = xy
+        if candidate_cost < best_cost:
+            best, best_cost, status_text = xyyaw, candidate_cost, str(status)
+    if best is None or curved:
+        return best, status_text
+    if simplify:
+        best = shortcut_path(costmap, best, cost_weight, first_round=PRESELECT_ROUNDS)
+        best = relax_vertices(costmap, best, cost_weight)
+    return _densify_se2(best, costmap.resolution, syaw, gyaw), status_text
+
+
+def attempt_seed(seed: int, k: int) -> int:
+    """OMPL seed (>= 1) of restart k for a plan() seed; k = 0 gives seed + 1 (one attempt = as before)."""
+    return 1 + (seed + k * 1_000_003) % (2**32 - 1)
 
 
 def _densify_curve(space, states: list, step_m: float) -> np.ndarray:

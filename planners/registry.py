@@ -1,7 +1,8 @@
 """Planners by name, with what each optimises and whether it is repeatable.
 
 Objective per planner (see planners.objective for J):
-- `rrtconnect`: none during search (feasibility, stops at the first path); J via post-hoc shortcutting.
+- `rrtconnect`: none during search (feasibility, stops at the first path); J via post-hoc shortcutting
+  (planners.shortcut), best of RRTCONNECT_BEST_OF restarts with seeds derived from plan()'s seed.
 - `rrtstar`, `informed_rrtstar`, `bitstar`: J during search (Python CostmapObjective), anytime: they
   use the whole time budget, then J-aware shortcutting.
 - `prmstar`: C++ path length during search (PRM* deadlocks on the GIL with any Python objective),
@@ -11,8 +12,8 @@ Objective per planner (see planners.objective for J):
   enters only through the shortcutting (a Python curve-cost objective was too slow for RRT* and
   crashed BIT* in OMPL 2.0.1).
 
-Determinism with a fixed seed: `rrtconnect` (it stops at the first solution, so the number of samples
-does not depend on the clock). The anytime planners refine until the time budget ends, so their
+Determinism with a fixed seed: `rrtconnect` (each restart stops at its first solution, so the number
+of samples does not depend on the clock; only a restart cut off by the time budget would). The anytime planners refine until the time budget ends, so their
 result depends on how many iterations fit; `prmstar` also grows its roadmap in a second thread.
 """
 
@@ -28,6 +29,9 @@ OBJECTIVE_PATH_LENGTH = "path_length"  # OMPL's C++ path length during search
 OBJECTIVE_NONE = "none"  # feasibility only
 
 
+RRTCONNECT_BEST_OF = 3  # 20x20 m box map: worst length/A* 1.31 -> 1.13 at K = 3; K = 4-6 gained < 1 %
+
+
 @dataclass(frozen=True)
 class PlannerSpec:
     name: str
@@ -37,6 +41,7 @@ class PlannerSpec:
     deterministic: bool  # same seed and inputs -> same path
     description: str
     needs_symmetric_space: bool = False  # undirected roadmap: edges are traversed both ways
+    best_of: int = 1  # independent restarts (seeds derived from plan()'s seed); the lowest-J path is kept
 
 
 def _rrtconnect(si):
@@ -67,7 +72,7 @@ def _prmstar(si):
 PLANNERS: dict[str, PlannerSpec] = {
     p.name: p for p in (
         PlannerSpec("rrtconnect", _rrtconnect, OBJECTIVE_NONE, False, True,
-                    "bidirectional RRT, first solution, then cost-aware shortcutting (fast)"),
+                    "bidirectional RRT, first solution, then cost-aware shortcutting (fast)", best_of=RRTCONNECT_BEST_OF),
         PlannerSpec("rrtstar", _rrtstar, OBJECTIVE_COSTMAP, True, False, "asymptotically optimal RRT*"),
         PlannerSpec("informed_rrtstar", _informed_rrtstar, OBJECTIVE_COSTMAP, True, False,
                     "RRT* sampling the informed set once a solution exists"),

@@ -48,7 +48,9 @@ def test_absent_target_looks_around_then_refuses():
     result, _ = _run(world, "go to the grand piano")
     assert result.outcome == REFUSED
     assert result.looked_around
-    assert result.confidence < NavConfig().refusal_threshold
+    from mapnav.navigator import DEFAULT_REFUSAL_THRESHOLD
+
+    assert result.confidence < DEFAULT_REFUSAL_THRESHOLD
     assert "below the threshold" in result.reason or "nothing" in result.reason
     # It turned in place only: rotation, no travel.
     assert result.path_length < 0.1

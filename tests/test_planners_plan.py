@@ -38,7 +38,9 @@ def _crossings_y(path_xy: np.ndarray, wall_x: float) -> np.ndarray:
 @pytest.mark.parametrize("name", list(PLANNERS))
 def test_every_planner_solves_the_maze_through_the_gaps(name: str) -> None:
     cm = _maze()
-    r = plan(cm, START, GOAL, planner=name, time_budget_s=0.3, seed=1)
+    # anytime planners need their first solution within the budget: RRT* at 0.3 s failed here when
+    # the 2-core machine ran at load 5 (no timing assertion, so give it room)
+    r = plan(cm, START, GOAL, planner=name, time_budget_s=1.0 if PLANNERS[name].anytime else 0.3, seed=1)
     assert r.success, r.reason
     assert r.status == "solved" and r.planner == name
     xy = r.path[:, :2]

@@ -18,6 +18,7 @@ from mapnav.grounding import Heatmap, register_grounder, validate_instruction
 
 SHIPPED_WEIGHTS = Path(__file__).parent / "weights" / "robomap-sim-small.safetensors"
 MODEL_SIZE = 224
+DEFAULT_REFUSE_THRESHOLD = 0.5
 
 
 def _check_rgb(rgb: np.ndarray) -> np.ndarray:
@@ -45,6 +46,13 @@ class RobomapGrounder:
         self.model, self.checkpoint = load_model(weights)
         self.text = text_encoder or TextEncoder()
         self._emb: dict[str, "torch.Tensor"] = {}
+
+    @property
+    def refuse_threshold(self) -> float:
+        """The checkpoint's refusal threshold on the peak value (set at shipping by the benchmark)."""
+        meta = self.checkpoint.get("meta", {})
+        value = meta.get("refuse_threshold", meta.get("train", {}).get("refuse_threshold", DEFAULT_REFUSE_THRESHOLD))
+        return float(value)
 
     def _text_embedding(self, instruction: str):
         import torch
@@ -89,6 +97,10 @@ class PointGrounder:
 
     def __init__(self, weights: Path | str | None = None, threads: int = 2, text_encoder=None) -> None:
         self.inner = RobomapGrounder(weights=weights, threads=threads, text_encoder=text_encoder)
+
+    @property
+    def refuse_threshold(self) -> float:
+        return self.inner.refuse_threshold
 
     def predict(self, rgb: np.ndarray, instruction: str) -> Heatmap:
         from mapnav.robomap.synthesis import point_heatmap

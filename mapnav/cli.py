@@ -44,6 +44,20 @@ def fail(message: str, code: int = 2) -> None:
     raise SystemExit(code)
 
 
+def _click_types(name: str) -> tuple[type, ...]:
+    """click's exception class `name` from click itself and from typer's bundled copy, where present."""
+    import click
+
+    modules = [click.exceptions]
+    try:
+        from typer._click import exceptions as bundled
+
+        modules.append(bundled)
+    except ImportError:
+        pass
+    return tuple(t for t in (getattr(m, name, None) for m in modules) if isinstance(t, type))
+
+
 def main(argv: list[str] | None = None) -> None:
     try:
         rv = app(args=argv, standalone_mode=False)
@@ -57,12 +71,14 @@ def main(argv: list[str] | None = None) -> None:
         print("mapnav: interrupted", file=sys.stderr)
         raise SystemExit(130) from None
     except Exception as exc:  # click's usage errors carry their own exit code
-        import click
-
-        if isinstance(exc, click.exceptions.Abort):
+        # typer bundles its own copy of click (typer._click); recognise both.
+        if isinstance(exc, _click_types("Abort")):
             print("mapnav: interrupted", file=sys.stderr)
             raise SystemExit(130) from None
-        if isinstance(exc, click.ClickException):
+        if isinstance(exc, _click_types("NoArgsIsHelpError")):
+            app(args=["--help"], standalone_mode=False)
+            raise SystemExit(0) from None
+        if isinstance(exc, _click_types("ClickException")):
             fail(exc.format_message(), 2)
         raise
     else:

@@ -280,8 +280,9 @@ def _object_collision(p, cid: int, obj: WorldObject) -> int:
         return -1
     l, w, h = obj.dims
     frame = (0.0, 0.0, h / 2)
-    if get_category(obj.category).footprint == "circle":
-        return p.createCollisionShape(p.GEOM_CYLINDER, radius=max(l, w) / 2, height=h,
+    category = get_category(obj.category)
+    if category.footprint == "circle":
+        return p.createCollisionShape(p.GEOM_CYLINDER, radius=category.solid_scale * max(l, w) / 2, height=h,
                                       collisionFramePosition=frame, physicsClientId=cid)
     return p.createCollisionShape(p.GEOM_BOX, halfExtents=(l / 2, w / 2, h / 2),
                                   collisionFramePosition=frame, physicsClientId=cid)

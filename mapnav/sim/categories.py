@@ -25,6 +25,7 @@ class Category:
     settings: tuple[Setting, ...]
     words: tuple[str, ...]  # what people call it; words[0] is the canonical phrase
     flat: bool = False  # drivable over (rug, lawn patch): not an obstacle
+    solid_scale: float = 1.0  # share of the footprint that is solid at the base's height (a tree: its trunk)
     plural: tuple[str, ...] = field(default=())
 
     @property
@@ -56,7 +57,8 @@ CATEGORIES: dict[str, Category] = {
         Category("door", (0.15, 1.0, 2.0), "box", (0.45, 0.25, 0.1), ("indoor",), ("door", "doorway")),
         Category("bench", (1.6, 0.5, 0.5), "box", (0.2, 0.45, 0.25), ("outdoor", "indoor"),
                  ("bench", "park bench"), plural=("benches", "park benches")),
-        Category("tree", (1.2, 1.2, 3.5), "circle", (0.1, 0.45, 0.1), ("outdoor",), ("tree",)),
+        Category("tree", (1.2, 1.2, 3.5), "circle", (0.1, 0.45, 0.1), ("outdoor",), ("tree",),
+                 solid_scale=0.2),
         Category("cone", (0.4, 0.4, 0.7), "circle", (1.0, 0.45, 0.0), ("outdoor", "indoor"),
                  ("cone", "traffic cone", "orange cone")),
         Category("lamp_post", (0.3, 0.3, 3.0), "circle", (0.15, 0.15, 0.18), ("outdoor",),

@@ -77,14 +77,16 @@ class WorldObject(_Strict):
         return (self.pose[0], self.pose[1])
 
     def footprint(self):
-        """The object's footprint on the ground: a shapely Polygon in world metres."""
+        """The object's solid footprint on the ground (what the base can hit): a shapely Polygon in world
+        metres. Its collision shape in PyBullet is this footprint extruded to the object's height."""
         from shapely import affinity
         from shapely.geometry import Point, box
 
         length, width, _ = self.dims
         x, y, yaw = self.pose
-        if get_category(self.category).footprint == "circle":
-            return Point(x, y).buffer(max(length, width) / 2.0, quad_segs=16)
+        category = get_category(self.category)
+        if category.footprint == "circle":
+            return Point(x, y).buffer(category.solid_scale * max(length, width) / 2.0, quad_segs=16)
         rect = box(-length / 2, -width / 2, length / 2, width / 2)
         rect = affinity.rotate(rect, yaw, origin=(0, 0), use_radians=True)
         return affinity.translate(rect, x, y)

@@ -71,12 +71,16 @@ def select_goals(
     unknown_penalty_m: float = 0.3,
     search_radius_m: float = 1.5,
     behind_penalty: float = 1.0,
+    interior_margin_m: float = 0.35,
+    interior_weight: float = 3.0,
 ) -> list[GoalCandidate]:
     """Up to k ranked goal candidates from `costmap.affordance` (see the module docstring).
 
     Peaks are found on the affordance smoothed by `smooth_sigma_m` (a lone hot cell smooths away
     below `min_score`; a region keeps its peak); score is the fused affordance at the peak cell. behind_penalty: metres added per metre a cell lies beyond
-    the mass centroid as seen from the robot (prefers the side facing the robot).
+    the mass centroid as seen from the robot (prefers the side facing the robot). interior_weight:
+    metres added per metre a cell lies less than `interior_margin_m` inside the hot region (cells at
+    least half the peak), so goals sit inside regions rather than on their rim.
     """
     import cv2
 
@@ -118,7 +122,13 @@ def select_goals(
         away = mass_xy - robot_xy
         away = away / max(float(np.linalg.norm(away)), 1e-9)
         beyond = np.maximum((xy - mass_xy) @ away, 0.0)
-        penalty = d + behind_penalty * beyond + np.where(sub[ci, cj] == NO_INFORMATION, unknown_penalty_m, 0.0)
+        # Depth inside the hot region (cells >= half the peak): a goal on the region's rim would let the
+        # robot stop, within the goal tolerance, just outside it.
+        hot = (smooth[a0:a1, b0:b1] >= 0.5 * smooth[i, j]).astype(np.uint8)
+        depth = cv2.distanceTransform(np.pad(hot, 1), cv2.DIST_L2, 3)[1:-1, 1:-1] * res
+        shallow = np.maximum(interior_margin_m - depth[ci, cj], 0.0)
+        penalty = (d + behind_penalty * beyond + interior_weight * shallow
+                   + np.where(sub[ci, cj] == NO_INFORMATION, unknown_penalty_m, 0.0))
         penalty = np.where(d <= search_radius_m, penalty, np.inf)
         best = int(np.argmin(penalty))
         if not np.isfinite(penalty[best]):

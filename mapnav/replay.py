@@ -184,3 +184,118 @@ class Recorder:
     def __exit__(self, exc_type, exc, tb) -> None:
         # An interrupted run (KeyboardInterrupt) keeps what it recorded; a crash discards it.
         self.close(keep=exc_type is None or issubclass(exc_type, KeyboardInterrupt))
+
+
+# ---- opening recordings (mapnav replay) ---------------------------------------------------------
+
+
+def verify_recording(path: str | Path) -> int:
+    """Number of chunks in a readable .rrd; MapnavError (one line) if missing, empty or corrupt.
+
+    `rerun rrd verify` exits 0 on a file that is not an RRD at all, so the file is read with
+    rerun's own reader instead."""
+    import warnings
+
+    path = Path(path)
+    if not path.is_file():
+        raise MapnavError(f"recording {path} does not exist")
+    try:
+        from rerun.chunk import RrdReader
+
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            n = sum(1 for _ in RrdReader(str(path)).stream().to_chunks())
+    except Exception as exc:  # rerun raises RuntimeError with the decoder's message
+        detail = " ".join(str(exc).split()).removeprefix(f"Failed to read RRD file at {path}: ")
+        raise MapnavError(f"{path} is not a readable rerun recording: {detail}") from None
+    if n == 0:
+        raise MapnavError(f"{path} is a rerun recording with no data")
+    return n
+
+
+def rerun_executable() -> str:
+    """The `rerun` launcher that belongs to this Python environment (else the one on PATH)."""
+    import shutil
+    import sys
+
+    beside = Path(sys.executable).with_name("rerun")
+    found = str(beside) if beside.is_file() else shutil.which("rerun")
+    if not found:
+        raise MapnavError("the rerun viewer is not installed (pip install rerun-sdk)")
+    return found
+
+
+def web_viewer_command(path: str | Path, web_port: int, grpc_port: int) -> list[str]:
+    return [rerun_executable(), "--web-viewer", str(path), "--web-viewer-port", str(web_port),
+            "--port", str(grpc_port), "--bind", "127.0.0.1"]
+
+
+def _stop_group(proc) -> None:
+    """Stop the viewer's whole process group: `rerun` is a Python wrapper around a Rust binary, and
+    killing only the wrapper leaves the binary running."""
+    import signal
+    import subprocess
+
+    if proc.poll() is not None:
+        return
+    try:
+        os.killpg(proc.pid, signal.SIGTERM)
+        proc.wait(timeout=3)
+    except ProcessLookupError:
+        return
+    except subprocess.TimeoutExpired:
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait()
+
+
+def open_replay(path: str | Path, web: bool = False, web_port: int = 9090, log=print) -> int:
+    """Open a recording in the native viewer (needs $DISPLAY) or serve it on loopback (web=True).
+
+    Blocks until the viewer exits (or Ctrl-C / SIGTERM for the web server); returns the exit code."""
+    import signal
+    import subprocess
+
+    n = verify_recording(path)
+    if not web and not os.environ.get("DISPLAY"):
+        raise MapnavError("the rerun viewer needs a display ($DISPLAY is not set); use --web to serve the web "
+                          "viewer and open its address in a browser")
+    if not (1024 <= web_port <= 65534):
+        raise MapnavError(f"--port must be in 1024..65534, got {web_port}")
+    cmd = web_viewer_command(path, web_port, web_port + 1) if web else [rerun_executable(), str(path)]
+    proc = subprocess.Popen(cmd, start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    previous = signal.getsignal(signal.SIGTERM)
+
+    def on_term(signum, frame):
+        raise KeyboardInterrupt
+
+    signal.signal(signal.SIGTERM, on_term)
+    try:
+        if web:
+            url = f"http://127.0.0.1:{web_port}"
+            _wait_http(url, proc)
+            log(f"replay: serving {path} ({n} chunks) at {url}/?url=rerun%2Bhttp://127.0.0.1:{web_port + 1}/proxy")
+            log(f"address: {url}")
+        proc.wait()
+        return 0
+    except KeyboardInterrupt:
+        return 0
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+        _stop_group(proc)
+
+
+def _wait_http(url: str, proc, timeout_s: float = 20.0) -> None:
+    import time
+    import urllib.request
+
+    t_end = time.monotonic() + timeout_s
+    while time.monotonic() < t_end:
+        if proc.poll() is not None:
+            raise MapnavError(f"the rerun web viewer exited at start (code {proc.returncode}); is port "
+                              f"{url.rsplit(':', 1)[1]} or the next one in use?")
+        try:
+            with urllib.request.urlopen(url, timeout=1.0):
+                return
+        except OSError:
+            time.sleep(0.2)
+    raise MapnavError(f"the rerun web viewer did not answer at {url} within {timeout_s:.0f} s")

@@ -1,0 +1,79 @@
+"""`mapnav eval SUITE`: run a suite of scripted episodes and report success, SPL, refusals.
+
+SUITE is a path to an episode YAML file or a shipped suite name in configs/eval (smoke, standard,
+fallback). Results go to --out (default runs/eval/<suite>): episodes.jsonl (one row per finished
+episode, written at once; a re-run skips finished ones), summary.json, report.md, plots/, and with
+--record one .rrd per episode in rrd/. Exit 0 when the suite ran (whatever the success rate), 2 on
+bad input.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+import typer
+
+
+def parse_grounders(text: str) -> list[str]:
+    from mapnav.errors import MapnavError
+    from mapnav.grounding import grounder_names
+
+    names = [n.strip() for n in text.split(",") if n.strip()]
+    if not names:
+        raise MapnavError("--grounder needs at least one name (robomap, point, oracle or a comma list)")
+    valid = grounder_names()
+    for n in names:
+        if n not in valid:
+            raise MapnavError(f"unknown grounder {n!r}; valid grounders: {', '.join(valid)}")
+    if len(set(names)) != len(names):
+        raise MapnavError(f"--grounder lists a grounder twice: {text!r}")
+    return names
+
+
+def run_eval(suite: str, grounder: str = "robomap", workers: int = 1, out: Path | None = None,
+             record: bool = False, progress: bool = True, log=print) -> dict:
+    """The whole command as a function tests can call: returns the summary."""
+    from mapnav.episodes.evaluate import run_suite
+    from mapnav.episodes.suite import load_suite
+    from mapnav.errors import MapnavError
+
+    if workers < 1:
+        raise MapnavError(f"--workers must be at least 1, got {workers}")
+    names = parse_grounders(grounder)
+    s = load_suite(suite)
+    out = out if out is not None else Path("runs") / "eval" / s.name
+    if out.exists() and not out.is_dir():
+        raise MapnavError(f"--out {out} exists and is not a directory")
+    if any(n != "oracle" for n in names):
+        from mapnav.grounding import make_grounder
+
+        for n in names:  # fail fast (exit 2, one line) when the weights are missing, before any worker starts
+            if n != "oracle":
+                make_grounder(n, threads=1)
+    log(f"eval: {len(s.episodes)} episode(s) from {s.path} with {', '.join(names)}; {workers} worker(s); "
+        f"results in {out}")
+    return run_suite(s, names, out, workers=workers, record=record, progress=progress, log=log)
+
+
+def register(app: typer.Typer) -> None:
+    @app.command("eval")
+    def eval_cmd(
+        suite: str = typer.Argument(..., help="episode YAML file, or a shipped suite: smoke, standard, fallback"),
+        grounder: str = typer.Option("robomap", help="robomap | point | oracle, or a comma list to compare"),
+        workers: int = typer.Option(1, help="worker processes (each its own simulator)"),
+        out: Path = typer.Option(None, help="results directory (default runs/eval/<suite>); re-runs resume"),
+        record: bool = typer.Option(False, "--record", help="write one rerun .rrd per episode to OUT/rrd/"),
+        as_json: bool = typer.Option(False, "--json", help="print the summary as one JSON object on the last line"),
+    ) -> None:
+        """Run a suite of episodes; exit 0 when it ran, 2 on bad input."""
+        from mapnav.episodes.report import comparison_table
+
+        log = (lambda m: print(m, file=sys.stderr))
+        summary = run_eval(suite, grounder, workers, out, record, progress=sys.stderr.isatty() or not as_json,
+                           log=log)
+        if as_json:
+            print(json.dumps(summary))
+        else:
+            print("\n".join(comparison_table(summary)))

@@ -1,0 +1,168 @@
+"""Run a suite: episodes across worker processes, each result appended to DIR/episodes.jsonl at once.
+
+Workers are spawned processes (each its own PyBullet client; torch limited to one thread when there
+are several). Every row is written, flushed and fsynced as soon as its episode finishes, so an
+interrupted run loses nothing, and a re-run with the same DIR skips the (grounder, id) pairs already
+there. Results do not depend on the worker count: each episode's run depends only on the episode.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+from mapnav.episodes.suite import Episode, Suite
+
+RESULTS_FILE = "episodes.jsonl"
+SUMMARY_FILE = "summary.json"
+REPORT_FILE = "report.md"
+
+
+@dataclass(frozen=True)
+class _Task:
+    episode: Episode
+    grounder: str
+    time_limit_s: float
+    record_path: Path | None
+    plot_path: Path | None
+
+
+_WORKER: dict = {}  # per worker process: grounder cache and torch thread count (set by _init_worker)
+
+
+def _init_worker(threads: int, learned: bool) -> None:
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent handles Ctrl-C and terminates the pool
+    if learned:  # torch costs seconds to import: only workers that run a learned grounder pay for it
+        import torch
+
+        torch.set_num_threads(threads)
+    _WORKER.update(cache={}, threads=threads)
+
+
+def _run_task(task: _Task) -> dict:
+    from mapnav.episodes.runner import run_episode
+
+    return run_episode(task.episode, task.grounder, task.time_limit_s, cache=_WORKER.setdefault("cache", {}),
+                       threads=_WORKER.get("threads", 2), record_path=task.record_path, plot_path=task.plot_path)
+
+
+def read_results(path: Path) -> list[dict]:
+    """Rows of a results file; a torn last line (a kill mid-write) is ignored."""
+    rows = []
+    if not path.is_file():
+        return rows
+    for line in path.read_text(encoding="utf-8").splitlines():
+        try:
+            rows.append(json.loads(line))
+        except json.JSONDecodeError:
+            continue
+    return rows
+
+
+def _append(fh, row: dict) -> None:
+    fh.write(json.dumps(row, sort_keys=True) + "\n")
+    fh.flush()
+    os.fsync(fh.fileno())
+
+
+class _Terminated(Exception):
+    """SIGTERM arrived: stop the workers like Ctrl-C does."""
+
+
+def run_suite(suite: Suite, grounders: list[str], out: Path, workers: int = 1, record: bool = False,
+              progress: bool = True, log=print) -> dict:
+    """Run every (grounder, episode) not yet in out/episodes.jsonl; write summary, report, plots."""
+    from mapnav.episodes.plots import plot_success_by_relation
+    from mapnav.episodes.report import summarise, write_report
+
+    out.mkdir(parents=True, exist_ok=True)
+    results = out / RESULTS_FILE
+    # A torn last line from a killed run would corrupt the next append: rewrite the good rows first.
+    done_rows = read_results(results)
+    if results.is_file() and len(done_rows) != len(results.read_text(encoding="utf-8").splitlines()):
+        results.write_text("".join(json.dumps(r, sort_keys=True) + "\n" for r in done_rows), encoding="utf-8")
+    done = {(r["grounder"], r["id"]) for r in done_rows}
+    tasks = []
+    for g in grounders:
+        for ep in suite.episodes:
+            if (g, ep.id) in done:
+                continue
+            rec = out / "rrd" / g / f"{ep.id}.rrd" if record else None
+            if rec is not None:
+                rec.parent.mkdir(parents=True, exist_ok=True)
+            tasks.append(_Task(ep, g, suite.time_limit(ep), rec, out / "plots" / g / f"{ep.id}.png"))
+    skipped = len(grounders) * len(suite.episodes) - len(tasks)
+    if skipped:
+        log(f"eval: {skipped} episode(s) already in {results}, {len(tasks)} to run")
+    t0 = time.perf_counter()
+    previous = signal.getsignal(signal.SIGTERM)
+
+    def on_term(signum, frame):
+        raise _Terminated()
+
+    signal.signal(signal.SIGTERM, on_term)
+    try:
+        with results.open("a", encoding="utf-8") as fh:
+            _run_tasks(tasks, workers, lambda row: _append(fh, row), progress, suite.name)
+    except _Terminated:
+        raise KeyboardInterrupt from None
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+    wall = time.perf_counter() - t0
+    keep = {(g, ep.id) for g in grounders for ep in suite.episodes}
+    rows = [r for r in read_results(results) if (r["grounder"], r["id"]) in keep]
+    summary = summarise(rows, suite.name, wall_s=wall if tasks else None, workers=workers)
+    summary["ran"] = len(tasks)
+    (out / SUMMARY_FILE).write_text(json.dumps(summary, indent=2) + "\n", encoding="utf-8")
+    write_report(out / REPORT_FILE, summary)
+    plot_success_by_relation(out / "plots" / "success_by_relation.png",
+                             {g: s["by_relation"] for g, s in summary["grounders"].items()})
+    return summary
+
+
+def _run_tasks(tasks: list[_Task], workers: int, emit, progress: bool, label: str) -> None:
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, \
+        TimeRemainingColumn
+
+    bar = Progress(TextColumn(f"eval {label}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
+                   TextColumn("ETA"), TimeRemainingColumn(), TextColumn("{task.description}"),
+                   disable=not progress, transient=False)
+    with bar:
+        job = bar.add_task("", total=len(tasks))
+
+        def finished(row: dict) -> None:
+            emit(row)
+            mark = "ok" if row["success"] else "FAIL"
+            bar.update(job, advance=1, description=f"{row['grounder']}/{row['id']} {mark}")
+
+        if not tasks:
+            return
+        if workers <= 1:
+            _init_threads_in_process()
+            for t in tasks:
+                finished(_run_task(t))
+            return
+        import multiprocessing as mp
+
+        ctx = mp.get_context("spawn")
+        pool = ctx.Pool(processes=min(workers, len(tasks)), initializer=_init_worker,
+                        initargs=(1, any(t.grounder != "oracle" for t in tasks)),
+                        maxtasksperchild=None)
+        try:
+            for row in pool.imap_unordered(_run_task, tasks, chunksize=1):
+                finished(row)
+            pool.close()
+        except BaseException:
+            pool.terminate()
+            raise
+        finally:
+            pool.join()
+
+
+def _init_threads_in_process() -> None:
+    _WORKER.setdefault("cache", {})
+    _WORKER.setdefault("threads", 2)

@@ -1,0 +1,101 @@
+"""Episode files: the shipped suites load; every kind of mistake is one clear line and exit 2 (real CLI)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from mapnav.cli import main
+from mapnav.episodes.suite import load_suite
+from mapnav.tasks.spec import RELATIONS
+
+GOOD = """\
+episodes:
+  - id: ep-a
+    world: sweepers
+    seed: 0
+    start: [1.5, 4.0, 0.0]
+    instruction: the gap between the two sweepers
+    goal: {relation: between, objects: [sweeper, sweeper]}
+    expect: reach
+  - id: ep-b
+    world: sweepers
+    seed: 0
+    start: [1.5, 4.0, 0.0]
+    instruction: go to the grand piano
+    goal: {relation: at, objects: [grand_piano]}
+    expect: refuse
+"""
+
+MISTAKES = {
+    "unknown key": (GOOD.replace("    expect: refuse", "    expect: refuse\n    colour: red"),
+                    ["'ep-b'", "colour", "unknown key"]),
+    "unknown world": (GOOD.replace("world: sweepers", "world: moonbase", 1), ["'ep-a'", "world", "moonbase"]),
+    "unknown relation": (GOOD.replace("relation: between", "relation: beside"), ["'ep-a'", "goal", "beside"]),
+    "unknown object": (GOOD.replace("[sweeper, sweeper]", "[sweeper, spaceship]"), ["'ep-a'", "goal", "spaceship"]),
+    "duplicate id": (GOOD.replace("id: ep-b", "id: ep-a"), ["'ep-a'", "duplicate"]),
+    "NaN start": (GOOD.replace("[1.5, 4.0, 0.0]", "[.nan, 4.0, 0.0]", 1), ["'ep-a'", "start", "NaN"]),
+    "start off the map": (GOOD.replace("[1.5, 4.0, 0.0]", "[40.0, 4.0, 0.0]", 1), ["'ep-a'", "start", "off the map"]),
+    "start in an obstacle": (GOOD.replace("[1.5, 4.0, 0.0]", "[4.5, 5.2, 0.0]", 1), ["'ep-a'", "start", "obstacle"]),
+    "bad expect": (GOOD.replace("expect: reach", "expect: arrive"), ["'ep-a'", "expect"]),
+    "absent target expected to reach": (GOOD.replace("expect: refuse", "expect: reach"), ["'ep-b'", "expect", "refuse"]),
+    "missing field": (GOOD.replace("    seed: 0\n    start: [1.5, 4.0, 0.0]\n    instruction: go to", "    seed: 0\n    instruction: go to"),
+                      ["'ep-b'", "start", "Field required"]),
+    "top-level typo": ("episode:\n" + GOOD.split("\n", 1)[1], ["episodes"]),
+}
+
+
+@pytest.mark.parametrize("kind", sorted(MISTAKES))
+def test_each_mistake_is_one_line_and_exit_2(kind, tmp_path: Path, capsys):
+    text, needles = MISTAKES[kind]
+    f = tmp_path / "suite.yaml"
+    f.write_text(text)
+    with pytest.raises(SystemExit) as exc:
+        main(["eval", str(f), "--grounder", "oracle", "--out", str(tmp_path / "out")])
+    assert exc.value.code == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1, err
+    assert str(f) in err, err
+    for n in needles:
+        assert n in err, (n, err)
+    assert not (tmp_path / "out").exists()  # nothing half-written on bad input
+
+
+def test_good_file_loads_sorted_by_id(tmp_path: Path):
+    f = tmp_path / "s.yaml"
+    f.write_text(GOOD.replace("id: ep-a", "id: z-last"))
+    s = load_suite(f)
+    assert [e.id for e in s.episodes] == ["ep-b", "z-last"]
+    assert s.episodes[1].spec.relation == "between"
+
+
+def test_unknown_suite_name_and_bad_grounder(capsys):
+    with pytest.raises(SystemExit) as exc:
+        main(["eval", "no-such-suite", "--grounder", "oracle"])
+    assert exc.value.code == 2 and "smoke" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as exc:
+        main(["eval", "smoke", "--grounder", "oracle,telepathy"])
+    assert exc.value.code == 2 and "telepathy" in capsys.readouterr().err
+
+
+def test_shipped_suites_meet_their_contracts():
+    from mapnav.tasks.phrasings import split_of
+
+    std = load_suite("standard")
+    assert len(std.episodes) >= 60
+    rel = {r: sum(e.spec.relation == r for e in std.episodes) for r in RELATIONS}
+    assert min(rel.values()) >= 4, rel
+    assert sum(e.expect == "refuse" for e in std.episodes) >= 8
+    kinds = {"indoor", "outdoor"}
+    from mapnav.sim.world import load_world
+
+    assert {load_world(e.world, e.seed).kind for e in std.episodes} == kinds
+    generated = [e for e in std.episodes if e.world.startswith("random-")]
+    assert generated and all(e.seed >= 2_000_000 for e in generated)
+    splits = [split_of(e.instruction) for e in std.episodes]
+    assert splits.count("heldout") > len(splits) / 2 and "train" in splits
+    fb = load_suite("fallback")
+    assert len(fb.episodes) >= 12 and all(e.expect == "reach" for e in fb.episodes)
+    smoke = load_suite("smoke")
+    assert len(smoke.episodes) == 3 and sum(e.expect == "refuse" for e in smoke.episodes) == 1

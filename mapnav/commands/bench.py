@@ -1,0 +1,157 @@
+"""`mapnav bench`: benchmarks. `mapnav bench grounding` scores RoboMAP on the held-out grounding set.
+
+  mapnav bench grounding [--data DIR] [--weights FILE] [--ablation RUNS_DIR] [--json] [--max-samples N]
+
+Without --data the held-out set (unseen world seeds x unseen phrasings, the settings of
+data/grounding-bench) is generated once into $MAPNAV_CACHE or ~/.cache/mapnav/bench-grounding-v1.
+Without --weights the shipped model is scored. --ablation scores every run under RUNS_DIR
+(final.safetensors, else last.safetensors with a note). --json prints every figure as one JSON
+object on the last line of stdout. Other benchmarks join the same `bench` sub-app.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import typer
+
+bench_app = typer.Typer(help="Benchmarks: `mapnav bench grounding` scores the RoboMAP model on held-out data.",
+                        add_completion=False, invoke_without_command=True)
+
+
+@bench_app.callback()
+def _bench(ctx: typer.Context) -> None:
+    """Benchmarks of mapnav's parts; run one of the commands below."""
+    if ctx.invoked_subcommand is None:
+        typer.echo(ctx.get_help())
+
+
+def _finite(obj):
+    """NaN (an empty group) -> None, so --json prints strict JSON."""
+    if isinstance(obj, float) and not math.isfinite(obj):
+        return None
+    if isinstance(obj, dict):
+        return {k: _finite(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_finite(v) for v in obj]
+    return obj
+
+
+def _pct(x: float) -> str:
+    return "-" if x is None or (isinstance(x, float) and math.isnan(x)) else f"{100 * x:.1f}"
+
+
+def _relation_table(m: dict, title: str):
+    from rich.table import Table
+
+    t = Table(title=title)
+    for col in ("relation", "n", "peak in region %", "mass in region %", "false refusals %", "refusal acc %"):
+        t.add_column(col, justify="left" if col == "relation" else "right", no_wrap=col == "relation")
+    for rel, r in m["per_relation"].items():
+        t.add_row(rel, str(r["n"]), _pct(r["peak_in_region"]), _pct(r["mass_in_region"]), _pct(r["false_refusal"]), "")
+    o, a = m["overall"], m["absent"]
+    t.add_row("absent", str(a["n"]), "", "", "", _pct(a["refusal_acc"]), style="italic")
+    t.add_row("overall (present)", str(o["n"]), _pct(o["peak_in_region"]), _pct(o["mass_in_region"]),
+              _pct(o["false_refusal"]), "", style="bold")
+    return t
+
+
+def _ablation_table(rows: list[dict]):
+    from rich.table import Table
+
+    t = Table(title="ablation: peak in region, mass in region, refusal acc (absent), false refusals (present)")
+    for col in ("run", "decoder", "loss", "fusion", "peak %", "mass %", "refuse %", "false ref %", "fwd ms",
+                "checkpoint"):
+        t.add_column(col, justify="right" if "%" in col or "ms" in col else "left", no_wrap=col == "run")
+    for r in rows:
+        if r.get("checkpoint") is None:
+            t.add_row(r["run"], *[""] * 8, r["note"])
+            continue
+        t.add_row(r["run"], r["decoder"], r["loss"], r["fusion"], _pct(r["peak_in_region"]), _pct(r["mass_in_region"]),
+                  _pct(r["refusal_acc"]), _pct(r["false_refusal"]), f"{r['forward_ms']:.1f}", r["label"])
+    return t
+
+
+def _timing_table(tm: dict):
+    from rich.table import Table
+
+    t = Table(title=f"timing (batch 1, 224 x 224, {tm['threads']} threads, {tm['repeats']} interleaved rounds)")
+    t.add_column("what")
+    t.add_column("median ms", justify="right")
+    t.add_column("min ms", justify="right")
+    t.add_row("model forward (whole model + sigmoid)", f"{tm['forward_ms']:.2f}", f"{tm['forward_min_ms']:.2f}")
+    t.add_row(f"PyBullet render of one frame ({tm['world']})", f"{tm['render_ms']:.2f}", f"{tm['render_min_ms']:.2f}")
+    t.add_row("forward / render", f"{tm['forward_over_render']:.2f}x", "")
+    t.add_row("backbone only", f"{tm['backbone_ms']:.2f}", "")
+    t.add_row("AHD decoder", f"{tm['ahd_decoder_ms']:.3f}", f"{tm['ahd_decoder_min_ms']:.3f}")
+    t.add_row("bilinear decoder (same features)", f"{tm['bilinear_decoder_ms']:.3f}",
+              f"{tm['bilinear_decoder_min_ms']:.3f}")
+    t.add_row("AHD / bilinear (decoder only)", f"{tm['ahd_over_bilinear']:.2f}x", "")
+    return t
+
+
+@bench_app.command("grounding")
+def grounding_cmd(
+    data: Path = typer.Option(None, "--data", help="shard directory to score (default: the cached held-out set)"),
+    weights: Path = typer.Option(None, "--weights", help="checkpoint .safetensors (default: the shipped model)"),
+    ablation: Path = typer.Option(None, "--ablation", help="directory of training runs to compare"),
+    json_out: bool = typer.Option(False, "--json", help="print all figures as one JSON object on the last line"),
+    max_samples: int = typer.Option(None, "--max-samples", min=1, help="score an evenly spaced subset"),
+    split: str = typer.Option("val", help="the manifest split to score"),
+    repeats: int = typer.Option(20, min=1, help="timing repeats (median)"),
+) -> None:
+    """Peak-in-region, heatmap mass and refusal accuracy per relation, ablation rows, and timing."""
+    import contextlib
+    import json
+    import sys
+
+    from rich.console import Console
+
+    from mapnav.errors import MapnavError
+    from mapnav.robomap import benchmark as bm
+    from mapnav.robomap.grounder import SHIPPED_WEIGHTS
+
+    console = Console()
+    if data is None:
+        with contextlib.redirect_stdout(sys.stderr):  # the datagen progress bar must not mix with --json
+            data = bm.heldout_data_dir(progress=True)
+    elif not Path(data).is_dir():
+        raise MapnavError(f"benchmark data directory not found: {data}")
+    result: dict = {"data": str(data), "split": split}
+
+    from mapnav.robomap.text import TextEncoder
+
+    encoder = TextEncoder()
+    weights_path = Path(weights) if weights is not None else SHIPPED_WEIGHTS
+    if weights is None and not SHIPPED_WEIGHTS.is_file() and ablation is not None:
+        result["model"] = None
+        console.print(f"[yellow]no shipped weights at {SHIPPED_WEIGHTS}: scoring the ablation runs only[/yellow]")
+    else:
+        if not weights_path.is_file():
+            hint = " (train and ship it: mapnav train configs/train/sim-small.yaml)" if weights is None else ""
+            raise MapnavError(f"RoboMAP weights not found at {weights_path}{hint}")
+        from mapnav.robomap.model import load_model
+
+        model, doc = load_model(weights_path)
+        threshold, source = bm.refuse_threshold(doc)
+        metrics = bm.evaluate_grounding(model, data, split=split, threshold=threshold, max_samples=max_samples,
+                                        text_encoder=encoder, progress=True)
+        metrics["threshold_source"] = source
+        tm = bm.timing(model, repeats=repeats)
+        result.update({"weights": str(weights_path), "metrics": metrics, "timing": tm})
+        console.print(_relation_table(metrics, f"RoboMAP grounding: {weights_path.name} on {data} ({split})"))
+        console.print(f"refusal threshold {threshold:.2f} ({source}); accuracy (present peak hits + absent "
+                      f"refusals) {_pct(metrics['accuracy'])} % of {metrics['samples']} samples")
+        console.print(_timing_table(tm))
+    if ablation is not None:
+        rows = bm.ablation_table(bm.run_dirs_under(ablation), data_dir=data, max_samples=max_samples,
+                                 text_encoder=encoder, repeats=max(5, repeats // 2), progress=True)
+        result["ablation"] = rows
+        console.print(_ablation_table(rows))
+    if json_out:
+        typer.echo(json.dumps(_finite(result), allow_nan=False, default=str))
+
+
+def register(app: typer.Typer) -> None:
+    app.add_typer(bench_app, name="bench")

@@ -42,12 +42,12 @@ class NavConfig:
     control_dt: float = 0.1  # s per control step (10 Hz)
     reground_every_s: float = 1.0  # re-observe and re-ground while driving
     map_half_extent_m: float = 32.0  # the costmap is a square of this half-size around the start
-    k_candidates: int = 5
+    k_candidates: int = 8
     min_separation_m: float = 1.0  # NMS between candidate peaks
     refusal_threshold: float | None = None  # None: the grounder's own (`refuse_threshold`), else 0.35
     look_around_views: int = 6
     goal_tolerance_m: float = 0.25
-    max_fallbacks: int = 6
+    max_fallbacks: int = 10
     max_recoveries: int = 3  # per candidate, before falling back
     seed: int = 0
 
@@ -152,6 +152,21 @@ class Navigator:
                              min_separation_m=self.config.min_separation_m)
         sep = self.config.min_separation_m
         return [c for c in cands if all(math.hypot(c.peak_xy[0] - x, c.peak_xy[1] - y) >= sep for x, y in exclude)]
+
+    def reachable(self, cand: GoalCandidate) -> bool:
+        """Whether the candidate's cell connects to the robot's through traversable cells (free,
+        inflated or unknown) on the current map: a goal inside a seen enclosure is not worth planning."""
+        import cv2
+
+        cost = self.costmap.cost
+        traversable = ((cost < INSCRIBED) | (cost == 255)).astype(np.uint8)
+        _, labels = cv2.connectedComponents(traversable, connectivity=8)
+        here = self.costmap.world_to_cell(self.env.pose.xy)
+        there = self.costmap.world_to_cell((cand.x, cand.y))
+        if not (self.costmap.in_bounds(here) and self.costmap.in_bounds(there)):
+            return True
+        mine = labels[here[0], here[1]]
+        return mine == 0 or labels[there[0], there[1]] == mine
 
     # ---- motion --------------------------------------------------------------------------------
 
@@ -312,10 +327,13 @@ class Navigator:
                 return
             cand = cands[0]
             t_plan = time.perf_counter()
-            res = self._plan(cand)
+            enclosed = not self.reachable(cand)
+            res = None if enclosed else self._plan(cand)
             if first_plan:
                 r.decision_ms = round(grounding_ms + (time.perf_counter() - t_plan) * 1000.0, 2)
             try:
+                if enclosed:
+                    raise _Fallback("it is enclosed by obstacles on the map (no traversable connection)")
                 if not res.success:
                     raise _Fallback(f"planning failed: {res.reason}")
                 if first_plan or r.planned_length == 0.0:

@@ -11,7 +11,9 @@ a position is traversable when its cell cost is < 253, or == 255 with `allow_unk
 
 from __future__ import annotations
 
+from array import array
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
@@ -40,7 +42,6 @@ class GridCostmap:
     traversable: np.ndarray = field(init=False, repr=False)  # bool [H, W]
     cost_norm: np.ndarray = field(init=False, repr=False)  # float64 [H, W], 0..1 (1 also for unknown)
     traversable_flat: bytes = field(init=False, repr=False)  # H*W bytes, 1 = traversable (fast lookups)
-    cost_norm_flat: list[float] = field(init=False, repr=False)  # H*W floats, row-major
 
     def __post_init__(self) -> None:
         cost = np.asarray(self.cost)
@@ -70,7 +71,14 @@ class GridCostmap:
         object.__setattr__(self, "traversable", traversable)
         object.__setattr__(self, "cost_norm", cost_norm)
         object.__setattr__(self, "traversable_flat", traversable.astype(np.uint8).tobytes())
-        object.__setattr__(self, "cost_norm_flat", cost_norm.ravel().tolist())
+
+    @cached_property
+    def cost_norm_flat(self) -> array:
+        """H*W doubles, row-major, as a Python array: indexing yields floats at list speed, and building
+        it is a memory copy (a list of 1.6 M floats took ~40 ms)."""
+        flat = array("d")
+        flat.frombytes(np.ascontiguousarray(self.cost_norm, dtype=np.float64).tobytes())
+        return flat
 
     @property
     def shape(self) -> tuple[int, int]:

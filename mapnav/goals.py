@@ -89,8 +89,20 @@ def select_goals(
     res = costmap.resolution
     aff = costmap.affordance
     sigma = smooth_sigma_m / res
-    smooth = cv2.GaussianBlur(aff, (0, 0), sigma) if sigma > 0.3 else aff
-    peaks = _local_peaks(smooth, min_separation_m / res, min_score, k)
+    win = costmap.observed_window
+    if min_score <= 0:  # unobserved (zero) cells can be peaks too: search the whole grid
+        win = (slice(0, costmap.height), slice(0, costmap.width))
+    elif win is None:
+        return []
+    # Smoothing and peak finding only near the observed cells (the layer is 0 elsewhere): the crop's
+    # margin covers the blur kernel and the NMS dilation, so the result equals the whole-grid one.
+    margin = int(math.ceil(4 * sigma)) + 2 + max(1, int(math.floor(min_separation_m / res / 2))) + 1
+    i0, i1 = max(win[0].start - margin, 0), min(win[0].stop + margin, costmap.height)
+    j0, j1 = max(win[1].start - margin, 0), min(win[1].stop + margin, costmap.width)
+    crop = aff[i0:i1, j0:j1]
+    smooth = np.zeros_like(aff)
+    smooth[i0:i1, j0:j1] = cv2.GaussianBlur(crop, (0, 0), sigma) if sigma > 0.3 else crop
+    peaks = [(i + i0, j + j0) for i, j in _local_peaks(smooth[i0:i1, j0:j1], min_separation_m / res, min_score, k)]
     cost = costmap.cost
     robot_xy = robot_pose.xy
     out: list[GoalCandidate] = []

@@ -16,15 +16,99 @@ from pathlib import Path
 
 import typer
 
-bench_app = typer.Typer(help="Benchmarks: `mapnav bench grounding` scores the RoboMAP model on held-out data.",
+bench_app = typer.Typer(help="Benchmarks: plain `mapnav bench` times the navigation loop per stage (ratios and "
+                             "targets); `mapnav bench grounding` scores the RoboMAP model on held-out data.",
                         add_completion=False, invoke_without_command=True)
 
 
 @bench_app.callback()
-def _bench(ctx: typer.Context) -> None:
-    """Benchmarks of mapnav's parts; run one of the commands below."""
-    if ctx.invoked_subcommand is None:
-        typer.echo(ctx.get_help())
+def _bench(
+    ctx: typer.Context,
+    json_out: bool = typer.Option(False, "--json", help="print all figures as one JSON object on the last line"),
+    frames: int = typer.Option(10, "--frames", min=1, help="timed decisions per world (after one warm-up)"),
+    worlds: str = typer.Option(None, "--worlds", help="comma list of worlds (default: sweepers,office,park,plaza)"),
+    eval_episodes: int = typer.Option(4, "--eval-episodes", min=0,
+                                      help="standard-suite episodes for the 1 vs 2 worker eval (0 skips it)"),
+    goto: bool = typer.Option(True, "--goto/--no-goto", help="measure the peak RSS of a `mapnav goto` subprocess"),
+    goto_max_time: float = typer.Option(20.0, "--goto-max-time", help="simulated seconds for that goto run"),
+    planners: str = typer.Option(None, "--planners", help="comma list of planners to compare (default: all)"),
+) -> None:
+    """Time every stage of the navigation loop on the standard worlds and check the target ratios."""
+    if ctx.invoked_subcommand is not None:
+        return
+    import json
+    import sys
+
+    from rich.console import Console
+
+    from mapnav.benchmarks import loop
+
+    names = tuple(w.strip() for w in worlds.split(",") if w.strip()) if worlds else loop.STANDARD_WORLDS
+    planner_names = [p.strip() for p in planners.split(",") if p.strip()] if planners else None
+    console = Console(stderr=json_out)
+    result = loop.run_loop_benchmark(frames=frames, worlds=names, eval_episodes=eval_episodes, goto=goto,
+                                     goto_max_time_s=goto_max_time, planner_names=planner_names,
+                                     log=lambda m: print(m, file=sys.stderr))
+    for table in _loop_tables(result):
+        console.print(table)
+    if json_out:
+        typer.echo(json.dumps(_finite(result), allow_nan=False, default=str))
+
+
+_STAGES = (("render", "camera render (env.observe, 224 x 224)"), ("grounding", "grounding (predict, batch 1)"),
+           ("projection", "projection to the ground (vectorised)"), ("costmap_update", "costmap update"),
+           ("candidates", "goal candidates"), ("reachable", "reachability check"),
+           ("grid_build", "planner grid build (GridCostmap)"), ("planning", "planning (navigator: grid + plan)"),
+           ("control_step", "control step (follower + env.step)"), ("decision", "decision (frame -> plan)"))
+
+
+def _ms(x) -> str:
+    return "-" if x is None else f"{x:.2f}"
+
+
+def _loop_tables(r: dict):
+    from rich.table import Table
+
+    worlds = r["worlds"]
+    t = Table(title=f"loop stages, median ms per decision ({r['frames']} frames per world; model: {r['model']}; "
+                    f"load avg {r['load_avg_1m'][0]}-{r['load_avg_1m'][1]} on {r['cpu_count']} CPUs)")
+    t.add_column("stage")
+    t.add_column("all worlds", justify="right")
+    for w in worlds:
+        t.add_column(w["world"], justify="right")
+    f = r["figures"]
+    for key, label in _STAGES:
+        t.add_row(label, _ms(f.get(f"{key}_ms")), *[_ms(w["stages_ms"][key]) for w in worlds])
+    t.add_row("projection, per-pixel Python loop (reference)", _ms(f["projection_loop_ms"]),
+              *[_ms(w["projection_loop_ms"]) for w in worlds])
+    tm = r["timing"]
+    t.add_row("model forward (timing(), interleaved with render)", _ms(tm["forward_ms"]), style="dim")
+    t.add_row("AHD decoder / bilinear decoder (same features)",
+              f"{_ms(tm['ahd_decoder_ms'])} / {_ms(tm['bilinear_decoder_ms'])}", style="dim")
+    p = Table(title="planners on the navigator's costmap after the decisions (goal: best candidate)")
+    for col in ("world", "planner", "success", "length m", "/ A*", "ms"):
+        p.add_column(col, justify="left" if col in ("world", "planner") else "right")
+    for w in worlds:
+        for row in w["planners"]:
+            ratio = row["length_over_astar"]
+            p.add_row(w["world"], row["planner"], "yes" if row["success"] else "no", _ms(row["length_m"]),
+                      "-" if ratio is None else f"{ratio:.3f}", f"{row['planning_ms']:.1f}")
+    g = Table(title="targets (ratios measured side by side in this run)")
+    for col in ("target", "value", "limit", "status"):
+        g.add_column(col, justify="left" if col == "target" else "right")
+    for row in r["targets"]:
+        style = {"pass": "green", "miss": "red"}.get(row["status"], "yellow")
+        g.add_row(row["what"], "-" if row["value"] is None else f"{row['value']:.3f}", f"{row['op']} {row['limit']:g}",
+                  f"[{style}]{row['status']}[/{style}]")
+    extra = []
+    if r["goto"] is not None:
+        extra.append(f"goto peak RSS {r['goto']['peak_rss_bytes'] / 1e9:.3f} GB ({r['goto']['weights']}, outcome "
+                     f"{r['goto']['outcome']}, {r['goto']['wall_s']} s wall)")
+    if r["eval"] is not None:
+        e = r["eval"]
+        extra.append(f"eval of {len(e['episodes'])} episode(s) with {e['grounder']}: {e['wall_1_worker_s']} s on 1 "
+                     f"worker, {e['wall_2_workers_s']} s on 2 ({e['speedup']:.2f}x)")
+    return [t, p, g, *extra]
 
 
 def _finite(obj):

@@ -120,6 +120,7 @@ class CostMap:
         self._cost = np.full(shape, NO_INFORMATION, dtype=np.uint8)
         self._heat_sum = np.zeros(shape, dtype=np.float32)  # sum_k w_k h_k
         self.affordance_weight = np.zeros(shape, dtype=np.float32)  # sum_k w_k
+        self._observed: tuple[int, int, int, int] | None = None  # (i0, i1, j0, j1) bounding every fused window
         self.frames = 0
 
     @classmethod
@@ -163,11 +164,23 @@ class CostMap:
         return view
 
     @property
+    def observed_window(self) -> tuple[slice, slice] | None:
+        """(rows, cols) bounding every cell the affordance layer has fused (None: nothing yet).
+        Outside it the affordance is 0, so whole-grid work on the layer can be limited to it."""
+        if self._observed is None:
+            return None
+        i0, i1, j0, j1 = self._observed
+        return (slice(i0, i1), slice(j0, j1))
+
+    @property
     def affordance(self) -> np.ndarray:
         """float32 [H, W] in [0, 1]: the fused affordance (0 where never observed)."""
-        denom = self.affordance_weight + np.float32(self.config.affordance_prior_weight)
         out = np.zeros(self.shape, dtype=np.float32)
-        np.divide(self._heat_sum, denom, out=out, where=denom > 0)
+        win = self.observed_window
+        if win is None:
+            return out
+        denom = self.affordance_weight[win] + np.float32(self.config.affordance_prior_weight)
+        np.divide(self._heat_sum[win], denom, out=out[win], where=denom > 0)
         return out
 
     def planner_grid(self, unknown_cost: int | None = None) -> tuple[np.ndarray, tuple[float, float], float]:
@@ -201,11 +214,18 @@ class CostMap:
         weight = np.maximum(np.asarray(weight, dtype=np.float32), 0.0)
         self._heat_sum[win] += weight * heat
         self.affordance_weight[win] += weight
+        rows, cols = (range(self.height)[win[0]], range(self.width)[win[1]])
+        if len(rows) and len(cols):
+            box = (rows.start, rows.stop, cols.start, cols.stop) if rows.step == 1 == cols.step else \
+                (0, self.height, 0, self.width)
+            old = self._observed or box
+            self._observed = (min(old[0], box[0]), max(old[1], box[1]), min(old[2], box[2]), max(old[3], box[3]))
 
     def reset_affordance(self) -> None:
         """Forget the affordance layer (a new instruction); the obstacle layer stays."""
         self._heat_sum[:] = 0
         self.affordance_weight[:] = 0
+        self._observed = None
 
     # ---- updates -------------------------------------------------------------------------------
 

@@ -62,11 +62,28 @@ class AdaptiveHeatmapDecoder(nn.Module):
             nn.Conv2d(channels, cfg.bottleneck, 1), nn.ReLU(inplace=True),
             nn.Conv2d(cfg.bottleneck, k * k * r * r, cfg.encoder_kernel, padding=cfg.encoder_kernel // 2))
 
+    def _scaled_kernel_logits(self, f_low: torch.Tensor) -> torch.Tensor:
+        """AKG logits * kernel_scale, [B, k*k*r*r, h*w] (channel = tap*r*r + dy*r + dx).
+
+        Why matmuls and not the Conv2d modules themselves (whose weights they use): on CPU the 1x1
+        convolution to k*k*r*r = 1764 channels takes a slow path (1.7-1.9 ms at best, 2 threads) where
+        the same product as one GEMM takes ~0.5 ms; the scale is folded into the GEMM's epilogue.
+        """
+        reduce, expand = self.akg[0], self.akg[2]
+        b, c, h, w = f_low.shape
+        if expand.kernel_size != (1, 1):  # encoder_kernel > 1: a real spatial conv
+            return (self.akg(f_low) * self.scale).reshape(b, -1, h * w)
+        x = f_low.reshape(b, c, h * w)
+        hidden = torch.relu(torch.matmul(reduce.weight.view(reduce.out_channels, c), x) + reduce.bias[:, None])
+        n = expand.out_channels
+        return torch.baddbmm(expand.bias.view(1, n, 1).expand(b, n, h * w),
+                             expand.weight.view(1, n, -1).expand(b, n, -1), hidden, beta=self.scale, alpha=self.scale)
+
     def kernels(self, f_low: torch.Tensor) -> torch.Tensor:
         """Per-output-pixel kernels W [B, k*k, r, r, h, w], softmax over the k*k taps (sums to 1)."""
         b, _, h, w = f_low.shape
-        logits = self.akg(f_low).view(b, self.k * self.k, self.r, self.r, h, w)  # channel = tap*r*r + dy*r + dx
-        return torch.softmax(logits * self.scale, dim=1)
+        logits = self._scaled_kernel_logits(f_low).view(b, self.k * self.k, self.r, self.r, h, w)
+        return torch.softmax(logits, dim=1)
 
     def kernels_full(self, f_low: torch.Tensor) -> torch.Tensor:
         """W as [B, k*k, 224, 224] (for inspection and tests)."""
@@ -78,9 +95,13 @@ class AdaptiveHeatmapDecoder(nn.Module):
         b, _, h, w = f_low.shape
         m_low = self.cap(f_low)  # [B, 1, h, w]
         neigh = F.unfold(m_low, self.k, padding=self.k // 2).view(b, self.k * self.k, 1, 1, h, w)
-        out = (self.kernels(f_low) * neigh).sum(dim=1)  # [B, r, r, h, w]
-        out = out.permute(0, 3, 1, 4, 2).reshape(b, 1, h * self.r, w * self.r)  # [B, 1, 224, 224]
-        return out.clamp(-LOGIT_CLAMP, LOGIT_CLAMP)
+        kern = self.kernels(f_low)  # [B, k*k, r, r, h, w]
+        # sum over taps accumulated in place (no [B, k*k, r, r, h, w] product temporary)
+        out = kern[:, 0] * neigh[:, 0]  # [B, r, r, h, w]
+        for t in range(1, self.k * self.k):
+            out.addcmul_(kern[:, t], neigh[:, t])
+        out.clamp_(-LOGIT_CLAMP, LOGIT_CLAMP)  # elementwise, so before the layout change
+        return out.permute(0, 3, 1, 4, 2).reshape(b, 1, h * self.r, w * self.r)  # [B, 1, 224, 224]
 
 
 class BilinearDecoder(nn.Module):

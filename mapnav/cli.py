@@ -61,6 +61,8 @@ def _click_types(name: str) -> tuple[type, ...]:
 def main(argv: list[str] | None = None) -> None:
     try:
         rv = app(args=argv, standalone_mode=False)
+        if rv == 130:  # typer turns KeyboardInterrupt into Exit(130): say so on stderr, once
+            print("mapnav: interrupted", file=sys.stderr)
         if isinstance(rv, int) and rv != 0:  # typer.Exit(code) returns its code in this mode
             raise SystemExit(rv)
     except MapnavError as exc:

@@ -50,6 +50,7 @@ class NavConfig:
     max_fallbacks: int = 10
     max_recoveries: int = 3  # per candidate, before falling back
     seed: int = 0
+    max_wall_s: float | None = 900.0  # wall-clock guard on top of max_time_s (None: off); a hung run fails
 
 
 @dataclass
@@ -116,6 +117,7 @@ class Navigator:
         self._instruction = ""
         self._result: EpisodeResult | None = None
         self._last_ground_t = -math.inf
+        self._t_wall0 = time.perf_counter()
 
     # ---- perception ----------------------------------------------------------------------------
 
@@ -178,7 +180,14 @@ class Navigator:
             self.recorder.log_pose(self.env.time, p.x, p.y, p.yaw, v)
 
     def _time_left(self) -> float:
+        self._check_wall()
         return self.config.max_time_s - self.env.time
+
+    def _check_wall(self) -> None:
+        """TimeoutError once the episode has run max_wall_s of wall time (simulated time may stall)."""
+        limit = self.config.max_wall_s
+        if limit is not None and time.perf_counter() - self._t_wall0 > limit:
+            raise TimeoutError(f"wall-clock limit of {limit:.0f} s reached at t={self.env.time:.1f} s simulated")
 
     def _turn_to(self, yaw: float) -> None:
         """Rotate in place to `yaw` (proportional, saturated), bounded in time."""
@@ -264,7 +273,7 @@ class Navigator:
 
         cfg = self.config
         self._instruction = validate_instruction(instruction)
-        t_wall = time.perf_counter()
+        t_wall = self._t_wall0 = time.perf_counter()
         name = getattr(self.grounder, "name", type(self.grounder).__name__)
         self._result = r = EpisodeResult(outcome=FAILED, reason="", grounder=name, confidence=0.0, goal_xy=None)
         p = self.env.pose
@@ -319,6 +328,7 @@ class Navigator:
         failed: list[tuple[float, float]] = []
         first_plan = True
         while True:
+            self._check_wall()
             if not cands:
                 tried = len(r.fallbacks)
                 r.outcome = FAILED

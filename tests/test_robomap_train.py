@@ -56,7 +56,9 @@ def test_config_errors_name_file_and_field(tmp_path):
 
 def test_shipped_recipe_parses():
     cfg = load_train_config("configs/train/sim-small.yaml")
-    assert cfg.model == "sim-small" and cfg.loss == "bce" and cfg.weight_decay == 0.1
+    # The recipe the shipped model was trained with (chosen with configs/train/ablation.yaml).
+    assert cfg.model == "sim-small-attn" and cfg.loss == "softmax_ce" and cfg.weight_decay == 0.1
+    assert cfg.ship is not None and cfg.ship.name == "robomap-sim-small.safetensors"
 
 
 def test_warmup_then_cosine():

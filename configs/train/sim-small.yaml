@@ -1,9 +1,12 @@
-# The shipped model's recipe: `mapnav train configs/train/sim-small.yaml` (2-core CPU, fp32).
-# Step time measured at batch 16 on 2 threads ~0.25-0.35 s -> 6000 steps fit well inside 60 min.
-data: data/grounding          # written by `mapnav datagen`
-model: sim-small              # patchify conv + FiLM backbone, AHD decoder (k=3, bottleneck 128)
-loss: bce                     # the paper's pixel-wise BCE
-steps: 6000
+# The shipped model's recipe (2-core CPU, fp32):
+#   mapnav datagen data/grounding-v2 --worlds 300 --views 24            # train split, world seeds 0..299
+#   mapnav datagen data/grounding-v2 --worlds 20 --views 10 --heldout   # val split (held-out seeds and phrasings)
+#   mapnav train configs/train/sim-small.yaml
+# Fusion and loss were chosen with the ablation budget (configs/train/ablation.yaml); see the model card.
+data: data/grounding-v2
+model: sim-small-attn         # patchify conv + FiLM + one self/cross-attention layer, AHD decoder (k=3, bottleneck 128)
+loss: softmax_ce              # spatial softmax CE + a per-pixel BCE term (calibrated peaks); see losses.py
+steps: 10000
 batch_size: 16
 lr: 2.0e-3                    # small model from scratch: far above the paper's 3e-5 fine-tuning rate
 warmup_steps: 300
@@ -11,9 +14,9 @@ min_lr_ratio: 0.02
 weight_decay: 0.1
 augment_strength: 1.0
 seed: 0
-val_every: 500
+val_every: 2500
 val_samples: 512
 checkpoint_every: 250
-refuse_threshold: 0.5
+refuse_threshold: 0.5         # used for val monitoring; the shipped threshold is calibrated on val at the end
 out: runs/sim-small
 ship: mapnav/robomap/weights/robomap-sim-small.safetensors

@@ -33,15 +33,17 @@ def parse_grounders(text: str) -> list[str]:
 
 
 def run_eval(suite: str, grounder: str = "robomap", workers: int = 1, out: Path | None = None,
-             record: bool = False, progress: bool = True, log=print) -> dict:
+             record: bool = False, progress: bool = True, log=print, weights: Path | None = None) -> dict:
     """The whole command as a function tests can call: returns the summary."""
-    from mapnav.episodes.evaluate import run_suite
+    from mapnav.episodes.evaluate import make_results_dir, run_suite
     from mapnav.episodes.suite import load_suite
     from mapnav.errors import MapnavError
 
     if workers < 1:
         raise MapnavError(f"--workers must be at least 1, got {workers}")
     names = parse_grounders(grounder)
+    if weights is not None and all(n == "oracle" for n in names):
+        raise MapnavError("--weights is for the learned grounders (robomap, point), not the oracle")
     s = load_suite(suite)
     out = out if out is not None else Path("runs") / "eval" / s.name
     if out.exists() and not out.is_dir():
@@ -51,10 +53,11 @@ def run_eval(suite: str, grounder: str = "robomap", workers: int = 1, out: Path 
 
         for n in names:  # fail fast (exit 2, one line) when the weights are missing, before any worker starts
             if n != "oracle":
-                make_grounder(n, threads=1)
+                make_grounder(n, threads=1, **({"weights": weights} if weights is not None else {}))
+    make_results_dir(out)  # an unwritable --out fails before anything is printed
     log(f"eval: {len(s.episodes)} episode(s) from {s.path} with {', '.join(names)}; {workers} worker(s); "
         f"results in {out}")
-    return run_suite(s, names, out, workers=workers, record=record, progress=progress, log=log)
+    return run_suite(s, names, out, workers=workers, record=record, progress=progress, log=log, weights=weights)
 
 
 def register(app: typer.Typer) -> None:
@@ -65,6 +68,7 @@ def register(app: typer.Typer) -> None:
         workers: int = typer.Option(1, help="worker processes (each its own simulator)"),
         out: Path = typer.Option(None, help="results directory (default runs/eval/<suite>); re-runs resume"),
         record: bool = typer.Option(False, "--record", help="write one rerun .rrd per episode to OUT/rrd/"),
+        weights: Path = typer.Option(None, "--weights", help="RoboMAP checkpoint for robomap/point (default: the shipped model)"),
         as_json: bool = typer.Option(False, "--json", help="print the summary as one JSON object on the last line"),
     ) -> None:
         """Run a suite of episodes; exit 0 when it ran, 2 on bad input."""
@@ -72,7 +76,7 @@ def register(app: typer.Typer) -> None:
 
         log = (lambda m: print(m, file=sys.stderr))
         summary = run_eval(suite, grounder, workers, out, record, progress=sys.stderr.isatty() or not as_json,
-                           log=log)
+                           log=log, weights=weights)
         if as_json:
             print(json.dumps(summary))
         else:

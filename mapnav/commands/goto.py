@@ -37,7 +37,7 @@ def parse_start(text: str | None):
 
 def run_goto(instruction: str, world: str, seed: int = 0, start: str | None = None, grounder: str = "robomap",
              planner: str = "rrtconnect", record: Path | None = None, max_time: float = 120.0, gui: bool = False,
-             log=print) -> dict:
+             log=print, weights: Path | None = None) -> dict:
     """The whole command as a function tests can call: returns the JSON-ready result."""
     from mapnav.errors import MapnavError
     from mapnav.grounding import grounder_names, make_grounder, validate_instruction
@@ -54,6 +54,8 @@ def run_goto(instruction: str, world: str, seed: int = 0, start: str | None = No
         raise MapnavError(f"unknown planner {planner!r}; valid planners: {', '.join(sorted(PLANNERS))}")
     if grounder not in grounder_names():
         raise MapnavError(f"unknown grounder {grounder!r}; valid grounders: {', '.join(grounder_names())}")
+    if weights is not None and grounder == "oracle":
+        raise MapnavError("--weights is for the learned grounders (robomap, point), not the oracle")
     w = load_world(world, seed)
     start_pose = parse_start(start)
     recorder = None
@@ -62,8 +64,9 @@ def run_goto(instruction: str, world: str, seed: int = 0, start: str | None = No
         start_pose = env.pose
         if grounder == "oracle":
             g = make_grounder("oracle", world=w, start=start_pose, frame_source=env.observe)
+            g.spec_for(instruction)  # an instruction the oracle cannot parse fails here, before any output
         else:
-            g = make_grounder(grounder)
+            g = make_grounder(grounder, **({"weights": weights} if weights is not None else {}))
         cfg = NavConfig(planner=planner, max_time_s=max_time, seed=seed)
         if record is not None:
             from mapnav.replay import Recorder
@@ -116,13 +119,15 @@ def register(app: typer.Typer) -> None:
         grounder: str = typer.Option("robomap", help="robomap (the learned model) | point | oracle (ground truth, for measuring)"),
         planner: str = typer.Option("rrtconnect", help="OMPL planner: rrtconnect, rrtstar, informed_rrtstar, bitstar, prmstar"),
         record: Path = typer.Option(None, help="write a rerun recording (.rrd) of the run"),
+        weights: Path = typer.Option(None, "--weights", help="RoboMAP checkpoint for robomap/point (default: the shipped model)"),
         max_time: float = typer.Option(120.0, help="simulated seconds before giving up"),
         gui: bool = typer.Option(False, "--gui", help="open the PyBullet window (needs a display)"),
         as_json: bool = typer.Option(False, "--json", help="print one JSON object as the last line of stdout"),
     ) -> None:
         """Drive to where the instruction says; exit 0 reached, 2 bad input, 3 refused, 4 failed."""
         log = (lambda m: print(m, file=sys.stderr)) if as_json else print
-        out = run_goto(instruction, world, seed, start, grounder, planner, record, max_time, gui, log=log)
+        out = run_goto(instruction, world, seed, start, grounder, planner, record, max_time, gui, log=log,
+                       weights=weights)
         if as_json:
             print(json.dumps(out))
         else:

@@ -15,9 +15,12 @@ def register(app: typer.Typer) -> None:
         out: Path = typer.Option(Path("view.png"), "--out", "-o", help="PNG file to write."),
     ) -> None:
         """Render the robot's start view beside a top-down map (walls, paths, objects, start, camera FOV)."""
+        from mapnav.errors import MapnavError
         from mapnav.sim.show import save_show_png
         from mapnav.sim.world import load_world
 
+        if out.suffix.lower() != ".png":
+            raise MapnavError(f"--out {out} must be a .png file")
         w = load_world(world, seed)
         path = save_show_png(w, out)
         typer.echo(f"wrote {path} ({w.name}: {len(w.objects)} objects)")

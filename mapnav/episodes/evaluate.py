@@ -16,6 +16,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from mapnav.episodes.suite import Episode, Suite
+from mapnav.errors import MapnavError
 
 RESULTS_FILE = "episodes.jsonl"
 SUMMARY_FILE = "summary.json"
@@ -29,6 +30,7 @@ class _Task:
     time_limit_s: float
     record_path: Path | None
     plot_path: Path | None
+    weights: Path | None = None  # checkpoint for the learned grounders (None: the shipped one)
 
 
 _WORKER: dict = {}  # per worker process: grounder cache and torch thread count (set by _init_worker)
@@ -47,7 +49,8 @@ def _run_task(task: _Task) -> dict:
     from mapnav.episodes.runner import run_episode
 
     return run_episode(task.episode, task.grounder, task.time_limit_s, cache=_WORKER.setdefault("cache", {}),
-                       threads=_WORKER.get("threads", 2), record_path=task.record_path, plot_path=task.plot_path)
+                       threads=_WORKER.get("threads", 2), record_path=task.record_path, plot_path=task.plot_path,
+                       weights=task.weights)
 
 
 def read_results(path: Path) -> list[dict]:
@@ -69,22 +72,48 @@ def _append(fh, row: dict) -> None:
     os.fsync(fh.fileno())
 
 
+def make_results_dir(path: Path) -> None:
+    """mkdir -p; a path that cannot be created or written is one MapnavError line."""
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise MapnavError(f"cannot create results directory {path}: {exc.strerror}") from None
+    if not os.access(path, os.W_OK):
+        raise MapnavError(f"cannot write to results directory {path}: permission denied")
+
+
+def write_text_atomic(path: Path, text: str) -> None:
+    """Write beside `path` and rename into place: a kill mid-write never leaves a torn file under its name."""
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    try:
+        tmp.write_text(text, encoding="utf-8")
+        os.replace(tmp, path)
+    finally:
+        tmp.unlink(missing_ok=True)
+
+
+class WorkerDied(MapnavError):
+    """A worker process ended without finishing its episode: one line on stderr, exit 1 (not bad input)."""
+
+    exit_code = 1
+
+
 class _Terminated(Exception):
     """SIGTERM arrived: stop the workers like Ctrl-C does."""
 
 
 def run_suite(suite: Suite, grounders: list[str], out: Path, workers: int = 1, record: bool = False,
-              progress: bool = True, log=print) -> dict:
+              progress: bool = True, log=print, weights: Path | None = None) -> dict:
     """Run every (grounder, episode) not yet in out/episodes.jsonl; write summary, report, plots."""
     from mapnav.episodes.plots import plot_success_by_relation
     from mapnav.episodes.report import summarise, write_report
 
-    out.mkdir(parents=True, exist_ok=True)
+    make_results_dir(out)
     results = out / RESULTS_FILE
     # A torn last line from a killed run would corrupt the next append: rewrite the good rows first.
     done_rows = read_results(results)
     if results.is_file() and len(done_rows) != len(results.read_text(encoding="utf-8").splitlines()):
-        results.write_text("".join(json.dumps(r, sort_keys=True) + "\n" for r in done_rows), encoding="utf-8")
+        write_text_atomic(results, "".join(json.dumps(r, sort_keys=True) + "\n" for r in done_rows))
     done = {(r["grounder"], r["id"]) for r in done_rows}
     tasks = []
     for g in grounders:
@@ -93,8 +122,8 @@ def run_suite(suite: Suite, grounders: list[str], out: Path, workers: int = 1, r
                 continue
             rec = out / "rrd" / g / f"{ep.id}.rrd" if record else None
             if rec is not None:
-                rec.parent.mkdir(parents=True, exist_ok=True)
-            tasks.append(_Task(ep, g, suite.time_limit(ep), rec, out / "plots" / g / f"{ep.id}.png"))
+                make_results_dir(rec.parent)
+            tasks.append(_Task(ep, g, suite.time_limit(ep), rec, out / "plots" / g / f"{ep.id}.png", weights))
     skipped = len(grounders) * len(suite.episodes) - len(tasks)
     if skipped:
         log(f"eval: {skipped} episode(s) already in {results}, {len(tasks)} to run")
@@ -117,7 +146,7 @@ def run_suite(suite: Suite, grounders: list[str], out: Path, workers: int = 1, r
     rows = [r for r in read_results(results) if (r["grounder"], r["id"]) in keep]
     summary = summarise(rows, suite.name, wall_s=wall if tasks else None, workers=workers)
     summary["ran"] = len(tasks)
-    (out / SUMMARY_FILE).write_text(json.dumps(summary, indent=2) + "\n", encoding="utf-8")
+    write_text_atomic(out / SUMMARY_FILE, json.dumps(summary, indent=2) + "\n")
     write_report(out / REPORT_FILE, summary)
     plot_success_by_relation(out / "plots" / "success_by_relation.png",
                              {g: s["by_relation"] for g, s in summary["grounders"].items()})
@@ -147,20 +176,36 @@ def _run_tasks(tasks: list[_Task], workers: int, emit, progress: bool, label: st
                 finished(_run_task(t))
             return
         import multiprocessing as mp
+        from concurrent.futures import ProcessPoolExecutor, as_completed
+        from concurrent.futures.process import BrokenProcessPool
 
-        ctx = mp.get_context("spawn")
-        pool = ctx.Pool(processes=min(workers, len(tasks)), initializer=_init_worker,
-                        initargs=(1, any(t.grounder != "oracle" for t in tasks)),
-                        maxtasksperchild=None)
+        # concurrent.futures, not multiprocessing.Pool: a worker that dies (killed, out of memory) breaks
+        # the executor and is reported, where Pool would wait forever for the lost task.
+        ex = ProcessPoolExecutor(max_workers=min(workers, len(tasks)), mp_context=mp.get_context("spawn"),
+                                 initializer=_init_worker,
+                                 initargs=(1, any(t.grounder != "oracle" for t in tasks)))
         try:
-            for row in pool.imap_unordered(_run_task, tasks, chunksize=1):
-                finished(row)
-            pool.close()
+            for fut in as_completed([ex.submit(_run_task, t) for t in tasks]):
+                finished(fut.result())
+        except BrokenProcessPool:
+            _stop_executor(ex)
+            raise WorkerDied("an eval worker process died (killed or out of memory); the finished episodes "
+                             "are kept: run the same command again to resume") from None
         except BaseException:
-            pool.terminate()
+            _stop_executor(ex)
             raise
-        finally:
-            pool.join()
+        ex.shutdown(wait=True)
+
+
+def _stop_executor(ex) -> None:
+    """Cancel what has not started and end the workers now (Ctrl-C must not wait for running episodes)."""
+    procs = list((getattr(ex, "_processes", None) or {}).values())
+    ex.shutdown(wait=False, cancel_futures=True)
+    for proc in procs:
+        if proc.is_alive():
+            proc.terminate()
+    for proc in procs:
+        proc.join(timeout=5)
 
 
 def _init_threads_in_process() -> None:

@@ -69,10 +69,22 @@ def plot_episode(path: Path, world, region, start, trajectory_xy: np.ndarray, pl
         ax.set_xlabel(f"x (m) | {row['reason'][:90]}", fontsize=7)
         ax.legend(loc="upper right", fontsize=7)
         path.parent.mkdir(parents=True, exist_ok=True)
-        fig.savefig(path)
+        _savefig_atomic(fig, path)
     finally:
         plt.close(fig)
     return path
+
+
+def _savefig_atomic(fig, path: Path) -> None:
+    """PNG beside `path`, renamed into place: an interrupted run leaves no half-written plot."""
+    import os
+
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    try:
+        fig.savefig(tmp, format="png")
+        os.replace(tmp, path)
+    finally:
+        tmp.unlink(missing_ok=True)
 
 
 def plot_success_by_relation(path: Path, per_grounder: dict[str, dict[str, dict]]) -> Path:
@@ -93,7 +105,7 @@ def plot_success_by_relation(path: Path, per_grounder: dict[str, dict[str, dict]
         ax.legend(fontsize=8)
         fig.tight_layout()
         path.parent.mkdir(parents=True, exist_ok=True)
-        fig.savefig(path)
+        _savefig_atomic(fig, path)
     finally:
         plt.close(fig)
     return path

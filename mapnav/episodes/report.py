@@ -106,5 +106,7 @@ def write_report(path: Path, summary: dict) -> Path:
         lines += _table("world", s["by_world"]) + [""]
         if s["failed"]:
             lines += ["Failed: " + ", ".join(s["failed"]), ""]
-    path.write_text("\n".join(lines), encoding="utf-8")
+    from mapnav.episodes.evaluate import write_text_atomic
+
+    write_text_atomic(path, "\n".join(lines))
     return path

@@ -71,21 +71,23 @@ def _grounding_hit(peak_uv, region, frame, heat_shape) -> bool | None:
     return bool(mask[v, u])
 
 
-def make_episode_grounder(name: str, episode: Episode, world, env, cache: dict[str, Any], threads: int):
+def make_episode_grounder(name: str, episode: Episode, world, env, cache: dict[str, Any], threads: int,
+                          weights: Path | None = None):
     """The grounder for one episode: the oracle is built per episode (it knows the goal spec);
     learned grounders are built once per process and reused (they hold no per-episode state)."""
     from mapnav.grounding import make_grounder
 
     if name == "oracle":
         return make_grounder("oracle", world=world, start=env.pose, frame_source=env.observe, spec=episode.spec)
-    if name not in cache:
-        cache[name] = make_grounder(name, threads=threads)
-    return cache[name]
+    key = f"{name}:{weights}" if weights is not None else name
+    if key not in cache:
+        cache[key] = make_grounder(name, threads=threads, **({"weights": weights} if weights is not None else {}))
+    return cache[key]
 
 
 def run_episode(episode: Episode, grounder: str, time_limit_s: float, *, cache: dict[str, Any] | None = None,
                 threads: int = 2, record_path: Path | None = None, plot_path: Path | None = None,
-                world_kind_of=None) -> dict:
+                world_kind_of=None, weights: Path | None = None) -> dict:
     """Run `episode` with the named grounder; returns the JSON-ready results row."""
     from mapnav.episodes.truemap import region_field
     from mapnav.navigator import NavConfig
@@ -103,7 +105,7 @@ def run_episode(episode: Episode, grounder: str, time_limit_s: float, *, cache: 
         start = env.pose
         region = evaluate(spec, world, start)
         start_frame = env.observe()
-        g = _FirstHeatmap(make_episode_grounder(grounder, episode, world, env, cache, threads))
+        g = _FirstHeatmap(make_episode_grounder(grounder, episode, world, env, cache, threads, weights))
         if record_path is not None:
             from mapnav.replay import Recorder
 

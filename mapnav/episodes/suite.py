@@ -43,6 +43,17 @@ class Episode(BaseModel):
     expect: Literal["reach", "refuse"]
     max_time: float | None = Field(None, gt=0)
 
+    @field_validator("instruction")
+    @classmethod
+    def _speakable(cls, v: str) -> str:
+        from mapnav.grounding import validate_instruction
+
+        try:
+            validate_instruction(v)  # blank or too long after whitespace folding: the navigator would refuse it
+        except MapnavError as exc:
+            raise ValueError(str(exc)) from None
+        return v
+
     @field_validator("start")
     @classmethod
     def _finite(cls, v):

@@ -7,6 +7,12 @@ peak value remains a confidence that refusal can threshold.
 
 Checkpoints: `<name>.safetensors` (tensors only, fp16 or fp32) + `<name>.json` beside it (format,
 model config, metadata). Loading checks every tensor name and shape; never pickle.
+
+Integrity: the shipped checkpoint (any file in `SHIPPED_DIR`, i.e. mapnav/robomap/weights/) is only
+loaded when its .safetensors and .json match the sha256 values pinned in `SHIPPED_DIR/pins.json`
+({file name: sha256}); a tampered or corrupted copy is refused. Record the pins when shipping with
+`python -m mapnav.robomap.model pin mapnav/robomap/weights/robomap-sim-small.safetensors` (training with
+`ship:` does it itself).
 """
 
 from __future__ import annotations
@@ -28,6 +34,8 @@ IMAGE_MEAN = (0.485, 0.456, 0.406)  # ImageNet, also right for the EfficientNet 
 IMAGE_STD = (0.229, 0.224, 0.225)
 CHECKPOINT_FORMAT = "mapnav-robomap"
 CHECKPOINT_VERSION = 1
+SHIPPED_DIR = Path(__file__).parent / "weights"
+PINS_FILE = "pins.json"  # beside the shipped weights: {file name: sha256 hex}
 
 
 @dataclass(frozen=True)
@@ -132,16 +140,79 @@ def read_safetensors(path: Path) -> dict[str, torch.Tensor]:
         raise MapnavError(f"{path} is not a readable safetensors file ({type(exc).__name__}: {exc})") from exc
 
 
+def _sha256(path: Path) -> str:
+    from mapnav.robomap.text import sha256_file
+
+    return sha256_file(path)
+
+
+def is_shipped(weights: Path) -> bool:
+    """Whether `weights` lies in the package's shipped-weights directory (then it must be pinned)."""
+    try:
+        return Path(weights).resolve().parent == SHIPPED_DIR.resolve()
+    except OSError:
+        return False
+
+
+def read_pins(directory: Path) -> dict[str, str]:
+    path = Path(directory) / PINS_FILE
+    if not path.is_file():
+        return {}
+    try:
+        pins = json.loads(path.read_text(encoding="utf-8"))
+    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        raise MapnavError(f"{path} is not valid JSON: {exc}") from None
+    if not isinstance(pins, dict) or not all(isinstance(k, str) and isinstance(v, str) for k, v in pins.items()):
+        raise MapnavError(f"{path} must map file names to sha256 hex strings")
+    return pins
+
+
+def pin_weights(weights: Path) -> dict[str, str]:
+    """Record the sha256 of weights.safetensors and weights.json in pins.json beside them (temp + rename)."""
+    weights = Path(weights)
+    pins = read_pins(weights.parent)
+    for f in (weights, config_path_for(weights)):
+        if not f.is_file():
+            raise MapnavError(f"cannot pin {f}: no such file")
+        pins[f.name] = _sha256(f)
+    tmp = weights.parent / f".{PINS_FILE}.tmp"
+    tmp.write_text(json.dumps(dict(sorted(pins.items())), indent=2) + "\n", encoding="utf-8")
+    tmp.replace(weights.parent / PINS_FILE)
+    return pins
+
+
+def verify_pinned(weights: Path, required: bool) -> None:
+    """Check weights.safetensors and weights.json against pins.json beside them.
+
+    Files without a pin pass unless `required` (the shipped checkpoint); a differing file never does."""
+    weights = Path(weights)
+    pins = read_pins(weights.parent)
+    for f in (weights, config_path_for(weights)):
+        want = pins.get(f.name)
+        if want is None:
+            if required:
+                raise MapnavError(f"no pinned sha256 for the shipped file {f} in {weights.parent / PINS_FILE}; "
+                                  f"record it with: python -m mapnav.robomap.model pin {weights}")
+            continue
+        digest = _sha256(f)
+        if digest != want.lower():
+            raise MapnavError(f"{f} has sha256 {digest[:16]}..., but {PINS_FILE} pins {want[:16]}...: the file "
+                              "was changed or corrupted; reinstall it or re-pin a file you trust")
+
+
 def load_model(weights: Path, map_location: str = "cpu") -> tuple[RoboMapModel, dict[str, Any]]:
-    """Rebuild the model from weights.json and fill it from weights.safetensors, checking names and shapes."""
+    """Rebuild the model from weights.json and fill it from weights.safetensors, checking names and shapes
+    (and, for pinned files, their sha256)."""
     weights = Path(weights)
     cfg_path = config_path_for(weights)
     if not cfg_path.is_file():
         raise MapnavError(f"checkpoint config not found: {cfg_path} (it belongs beside {weights.name})")
+    if weights.is_file():
+        verify_pinned(weights, required=is_shipped(weights))
     try:
-        doc = json.loads(cfg_path.read_text())
-    except json.JSONDecodeError as exc:
-        raise MapnavError(f"{cfg_path} is not valid JSON: {exc}") from exc
+        doc = json.loads(cfg_path.read_text(encoding="utf-8"))
+    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        raise MapnavError(f"{cfg_path} is not valid JSON: {exc}") from None
     if not isinstance(doc, dict) or doc.get("format") != CHECKPOINT_FORMAT:
         raise MapnavError(f"{cfg_path} is not a mapnav RoboMAP checkpoint config")
     model = build_model(ModelConfig.from_dict(doc.get("model", {})), pretrained_trunk=False)
@@ -158,3 +229,13 @@ def load_model(weights: Path, map_location: str = "cpu") -> tuple[RoboMapModel, 
             raise MapnavError(f"{weights}: tensor {k!r} has shape {tuple(state[k].shape)}, expected {tuple(v.shape)}")
     model.load_state_dict({k: state[k].to(v.dtype) for k, v in expected.items()})
     return model.to(map_location).eval(), doc
+
+
+if __name__ == "__main__":  # python -m mapnav.robomap.model pin FILE.safetensors
+    import sys
+
+    if len(sys.argv) != 3 or sys.argv[1] != "pin":
+        print("usage: python -m mapnav.robomap.model pin FILE.safetensors", file=sys.stderr)
+        raise SystemExit(2)
+    for name, digest in pin_weights(Path(sys.argv[2])).items():
+        print(f"{digest}  {name}")

@@ -13,13 +13,13 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import time
 from pathlib import Path
 from typing import Literal
 
 import numpy as np
 import torch
-import yaml
 from pydantic import BaseModel, ConfigDict, ValidationError, field_validator
 
 from mapnav.errors import MapnavError
@@ -50,6 +50,24 @@ class TrainConfig(BaseModel):
     out: Path = Path("runs/sim-small")
     ship: Path | None = None  # where the final fp16 model goes (None: OUT/final.safetensors only)
 
+    @field_validator("model")
+    @classmethod
+    def _known_model(cls, v: str) -> str:
+        from mapnav.robomap.model import MODEL_CONFIGS
+
+        if v not in MODEL_CONFIGS:
+            raise ValueError(f"unknown model {v!r}; valid models: {', '.join(sorted(MODEL_CONFIGS))}")
+        return v
+
+    @field_validator("decoder")
+    @classmethod
+    def _known_decoder(cls, v: str | None) -> str | None:
+        from mapnav.robomap.decoder import DECODERS
+
+        if v is not None and v not in DECODERS:
+            raise ValueError(f"unknown decoder {v!r}; valid decoders: {', '.join(sorted(DECODERS))}")
+        return v
+
     @field_validator("steps", "batch_size", "val_every", "checkpoint_every", "val_samples")
     @classmethod
     def _positive(cls, v: int) -> int:
@@ -59,13 +77,20 @@ class TrainConfig(BaseModel):
 
 
 def load_train_config(path: Path, **overrides) -> TrainConfig:
+    """Read and validate a training config; every mistake is one MapnavError naming the file, line and field."""
+    from mapnav.sim.world import _line_of, parse_yaml
+
     path = Path(path)
     if not path.is_file():
         raise MapnavError(f"training config not found: {path}")
     try:
-        raw = yaml.safe_load(path.read_text()) or {}
-    except yaml.YAMLError as exc:
-        raise MapnavError(f"{path} is not valid YAML: {exc}") from exc
+        text = path.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise MapnavError(f"cannot read training config {path}: {exc.strerror}") from None
+    except UnicodeDecodeError:
+        raise MapnavError(f"{path}: not a UTF-8 text file") from None
+    raw, root = parse_yaml(text, str(path))
+    raw = {} if raw is None else raw
     if not isinstance(raw, dict):
         raise MapnavError(f"{path} must be a mapping of training settings")
     raw.update({k: v for k, v in overrides.items() if v is not None})
@@ -73,9 +98,23 @@ def load_train_config(path: Path, **overrides) -> TrainConfig:
         cfg = TrainConfig(**raw)
     except ValidationError as exc:
         err = exc.errors()[0]
-        field = ".".join(str(x) for x in err["loc"]) or "(root)"
-        raise MapnavError(f"{path}: field {field!r}: {err['msg']}") from exc
+        loc = tuple(err["loc"])
+        field = ".".join(str(x) for x in loc) or "(root)"
+        line = _line_of(root, loc) if loc and loc[0] not in overrides else None
+        where = f" (line {line})" if line else ""
+        msg = "unknown key" if err["type"] == "extra_forbidden" else err["msg"]
+        raise MapnavError(f"{path}: field {field!r}: {msg}{where}") from None
     return cfg  # relative paths (data, out, ship) are relative to the working directory
+
+
+def make_output_dir(out: Path) -> None:
+    """Create the output directory; one MapnavError line when it cannot be (a file in the way, no permission)."""
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise MapnavError(f"cannot create output directory {out}: {exc.strerror}") from None
+    if not os.access(out, os.W_OK):
+        raise MapnavError(f"cannot write to output directory {out}: permission denied")
 
 
 def lr_at(step: int, cfg: TrainConfig) -> float:
@@ -170,6 +209,33 @@ def evaluate(model, ds, text_emb: torch.Tensor, cfg: TrainConfig, device: str = 
     return out
 
 
+@torch.inference_mode()
+def calibrate_refusal(model, ds, text_emb: torch.Tensor, max_false_refusal: float = 0.1,
+                      device: str = "cpu") -> dict[str, float]:
+    """The refusal threshold on the heatmap peak, chosen on the val split: the highest threshold whose
+    false-refusal rate on present targets stays <= max_false_refusal (refusing as many absent targets
+    as that allows). The benchmark set is never used to choose it."""
+    model.eval()
+    present, absent = [], []
+    for lo in range(0, len(ds), 32):
+        b = collate(ds, range(lo, min(lo + 32, len(ds))))
+        logits = model(model.normalise(b["rgb"].to(device)), text_emb[b["text_id"]].to(device))
+        peak = model.heatmap(logits)[:, 0].flatten(1).max(dim=1).values.cpu().numpy()
+        for i, k in enumerate(b["kind"].tolist()):
+            (absent if k == 0 else present).append(float(peak[i]))
+    model.train()
+    present_arr, absent_arr = np.sort(np.asarray(present)), np.asarray(absent)
+    if len(present_arr) == 0:
+        return {}
+    # Refuse when peak < t: false refusals = share of present peaks below t.
+    t = float(np.quantile(present_arr, max_false_refusal)) if len(present_arr) else 0.5
+    t = float(np.clip(t, 0.02, 0.98))
+    return {"refuse_threshold": round(t, 4),
+            "calibration_false_refusal": float((present_arr < t).mean()),
+            "calibration_refusal_accuracy": float((absent_arr < t).mean()) if len(absent_arr) else float("nan"),
+            "calibration_samples": int(len(present_arr) + len(absent_arr))}
+
+
 def train(cfg: TrainConfig, resume: bool = False, progress: bool = True, until: int | None = None,
           text_encoder=None) -> dict[str, float]:
     """Run (or continue) training; returns the final metrics. Writes checkpoints to cfg.out.
@@ -186,12 +252,14 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True, until: 
     device = "cuda" if torch.cuda.is_available() else "cpu"
     torch.manual_seed(cfg.seed)
     out = Path(cfg.out)
-    out.mkdir(parents=True, exist_ok=True)
-    ds = GroundingDataset(cfg.data, "train")
+    ds = GroundingDataset(cfg.data, "train")  # bad data fails before anything is written
     try:
         val = GroundingDataset(cfg.data, "val")
     except MapnavError:
         val = None
+    if resume and not (out / "state.json").is_file():
+        raise MapnavError(f"nothing to resume in {out}: no state.json (train without --resume first)")
+    make_output_dir(out)
     encoder = text_encoder or TextEncoder()
     text_emb = torch.from_numpy(encoder.encode(ds.texts))  # [T, 384]
     val_emb = torch.from_numpy(encoder.encode(val.texts)) if val is not None else None
@@ -268,7 +336,12 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True, until: 
     if stop < cfg.steps:
         return metrics
     model.cpu()
+    if val is not None:
+        metrics.update(calibrate_refusal(model, val, val_emb))
     save_model(model, out / "final.safetensors", half=True, meta={"train": cfg.model_dump(mode="json"), **metrics})
     if cfg.ship is not None:
+        from mapnav.robomap.model import pin_weights
+
         save_model(model, Path(cfg.ship), half=True, meta={"train": cfg.model_dump(mode="json"), **metrics})
+        pin_weights(Path(cfg.ship))  # the integrity pin the loader checks for shipped weights
     return metrics

@@ -117,6 +117,8 @@ class Navigator:
         self._instruction = ""
         self._result: EpisodeResult | None = None
         self._last_ground_t = -math.inf
+        self._grid = None  # (costmap.frames, planners.GridCostmap) cache
+        self._components = None  # (costmap.frames, connected-component labels of traversable cells)
         self._t_wall0 = time.perf_counter()
 
     # ---- perception ----------------------------------------------------------------------------
@@ -160,9 +162,11 @@ class Navigator:
         inflated or unknown) on the current map: a goal inside a seen enclosure is not worth planning."""
         import cv2
 
-        cost = self.costmap.cost
-        traversable = ((cost < INSCRIBED) | (cost == 255)).astype(np.uint8)
-        _, labels = cv2.connectedComponents(traversable, connectivity=8)
+        if self._components is None or self._components[0] != self.costmap.frames:
+            cost = self.costmap.cost
+            traversable = ((cost < INSCRIBED) | (cost == 255)).astype(np.uint8)
+            self._components = (self.costmap.frames, cv2.connectedComponents(traversable, connectivity=8)[1])
+        labels = self._components[1]
         here = self.costmap.world_to_cell(self.env.pose.xy)
         there = self.costmap.world_to_cell((cand.x, cand.y))
         if not (self.costmap.in_bounds(here) and self.costmap.in_bounds(there)):
@@ -198,24 +202,30 @@ class Navigator:
             self._step(0.0, float(np.clip(2.5 * err, -self.max_omega, self.max_omega)))
         self._step(0.0, 0.0)
 
-    def _plan(self, cand: GoalCandidate):
-        from planners import GridCostmap, plan
+    def _planner_grid(self):
+        """The planners' view of the costmap, rebuilt only after the map took a new frame."""
+        from planners import GridCostmap
 
-        cost, origin, res = self.costmap.planner_grid()
+        if self._grid is None or self._grid[0] != self.costmap.frames:
+            cost, origin, res = self.costmap.planner_grid()
+            self._grid = (self.costmap.frames, GridCostmap(cost, origin, res))
+        return self._grid[1]
+
+    def _plan(self, cand: GoalCandidate):
+        from planners import plan
+
         p = self.env.pose
-        return plan(GridCostmap(cost, origin, res), (p.x, p.y, p.yaw), (cand.x, cand.y, None),
+        return plan(self._planner_grid(), (p.x, p.y, p.yaw), (cand.x, cand.y, None),
                     planner=self.config.planner, time_budget_s=self.config.planning_budget_s,
                     seed=self.config.seed)
 
     def _path_still_free(self, path: np.ndarray) -> bool:
-        from planners import GridCostmap
         from planners.traversal import polyline_is_free
 
-        cost, origin, res = self.costmap.planner_grid()
         # Only the part ahead of the robot matters.
         d = np.hypot(path[:, 0] - self.env.pose.x, path[:, 1] - self.env.pose.y)
         ahead = path[int(np.argmin(d)):, :2]
-        return polyline_is_free(GridCostmap(cost, origin, res), ahead[:: max(1, len(ahead) // 200)])
+        return polyline_is_free(self._planner_grid(), ahead[:: max(1, len(ahead) // 200)])
 
     def _drive(self, cand: GoalCandidate, path: np.ndarray) -> None:
         """Follow `path` to `cand`; returns when reached; raises _Fallback to give the candidate up."""

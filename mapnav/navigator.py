@@ -25,7 +25,7 @@ import numpy as np
 from mapnav.control.checkers import GoalChecker, ProgressChecker
 from mapnav.control.follower import FollowerConfig, RegulatedPurePursuit
 from mapnav.control.recoveries import default_recoveries
-from mapnav.geometry import Pose2D, wrap_angle
+from mapnav.geometry import wrap_angle
 from mapnav.goals import ACCEPT, LOOK_AROUND, GoalCandidate, RefusalPolicy, select_goals
 from mapnav.grounding import Grounder, Heatmap
 from mapnav.mapping.costmap import INSCRIBED, CostMap, CostmapConfig
@@ -281,7 +281,6 @@ class Navigator:
     def run(self, instruction: str) -> EpisodeResult:
         from mapnav.grounding import validate_instruction
 
-        cfg = self.config
         self._instruction = validate_instruction(instruction)
         t_wall = self._t_wall0 = time.perf_counter()
         name = getattr(self.grounder, "name", type(self.grounder).__name__)

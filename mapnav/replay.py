@@ -16,6 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from mapnav.errors import MapnavError
+from mapnav.fileio import check_writable_file
 
 TIMELINE = "sim_time"
 
@@ -77,11 +78,8 @@ class Recorder:
         self.path = Path(path)
         if self.path.suffix != ".rrd":
             raise MapnavError(f"recording path must end in .rrd: {self.path}")
+        check_writable_file(self.path, "recording")
         parent = self.path.parent if str(self.path.parent) else Path(".")
-        if not parent.is_dir():
-            raise MapnavError(f"cannot write recording: directory {parent} does not exist")
-        if not os.access(parent, os.W_OK):
-            raise MapnavError(f"cannot write recording: directory {parent} is not writable")
         self._tmp = parent / f".{self.path.name}.{uuid.uuid4().hex[:8]}.tmp"
         self._rr = rr
         self.rec = rr.RecordingStream(application_id="mapnav", recording_id=uuid.uuid4())

@@ -70,10 +70,9 @@ def _encode(path: Path, rgb: np.ndarray) -> np.ndarray:
     import numpy as np
 
     from mapnav.errors import MapnavError
+    from mapnav.fileio import check_writable_file
 
-    parent = path.parent if str(path.parent) else Path(".")
-    if not parent.is_dir():
-        raise MapnavError(f"cannot write {path}: directory {parent} does not exist")
+    check_writable_file(path)
     ok, buf = False, None
     try:
         ok, buf = cv2.imencode(path.suffix or ".none", np.ascontiguousarray(rgb[..., ::-1]))
@@ -87,21 +86,10 @@ def _encode(path: Path, rgb: np.ndarray) -> np.ndarray:
 
 def write_image_atomic(path: Path, rgb: np.ndarray) -> None:
     """Encode by the file's extension, write to a temporary name beside it, rename into place."""
-    import os
-    import uuid
-
-    from mapnav.errors import MapnavError
+    from mapnav.fileio import write_bytes_atomic
 
     path = Path(path)
-    buf = _encode(path, rgb)
-    parent = path.parent if str(path.parent) else Path(".")
-    tmp = parent / f".{path.name}.{uuid.uuid4().hex[:8]}.tmp"
-    try:
-        tmp.write_bytes(buf.tobytes())
-        os.replace(tmp, path)
-    except OSError as exc:
-        tmp.unlink(missing_ok=True)
-        raise MapnavError(f"cannot write {path}: {exc.strerror}") from None
+    write_bytes_atomic(path, _encode(path, rgb).tobytes())
 
 
 def register(app: typer.Typer) -> None:

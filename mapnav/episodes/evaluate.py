@@ -17,6 +17,7 @@ from pathlib import Path
 
 from mapnav.episodes.suite import Episode, Suite
 from mapnav.errors import MapnavError
+from mapnav.fileio import ensure_dir, write_text_atomic
 
 RESULTS_FILE = "episodes.jsonl"
 SUMMARY_FILE = "summary.json"
@@ -73,23 +74,7 @@ def _append(fh, row: dict) -> None:
 
 
 def make_results_dir(path: Path) -> None:
-    """mkdir -p; a path that cannot be created or written is one MapnavError line."""
-    try:
-        path.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise MapnavError(f"cannot create results directory {path}: {exc.strerror}") from None
-    if not os.access(path, os.W_OK):
-        raise MapnavError(f"cannot write to results directory {path}: permission denied")
-
-
-def write_text_atomic(path: Path, text: str) -> None:
-    """Write beside `path` and rename into place: a kill mid-write never leaves a torn file under its name."""
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    try:
-        tmp.write_text(text, encoding="utf-8")
-        os.replace(tmp, path)
-    finally:
-        tmp.unlink(missing_ok=True)
+    ensure_dir(path, "results directory")
 
 
 class WorkerDied(MapnavError):

@@ -77,14 +77,9 @@ def plot_episode(path: Path, world, region, start, trajectory_xy: np.ndarray, pl
 
 def _savefig_atomic(fig, path: Path) -> None:
     """PNG beside `path`, renamed into place: an interrupted run leaves no half-written plot."""
-    import os
+    from mapnav.fileio import atomic_write
 
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    try:
-        fig.savefig(tmp, format="png")
-        os.replace(tmp, path)
-    finally:
-        tmp.unlink(missing_ok=True)
+    atomic_write(path, lambda f: fig.savefig(f, format="png"))
 
 
 def plot_success_by_relation(path: Path, per_grounder: dict[str, dict[str, dict]]) -> Path:

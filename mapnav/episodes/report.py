@@ -106,7 +106,7 @@ def write_report(path: Path, summary: dict) -> Path:
         lines += _table("world", s["by_world"]) + [""]
         if s["failed"]:
             lines += ["Failed: " + ", ".join(s["failed"]), ""]
-    from mapnav.episodes.evaluate import write_text_atomic
+    from mapnav.fileio import write_text_atomic
 
     write_text_atomic(path, "\n".join(lines))
     return path

@@ -92,15 +92,9 @@ class Suite:
 
 def configs_dir() -> Path:
     """Where the shipped configs are: the installed package data, else the source tree."""
-    from importlib import resources
+    from mapnav.fileio import shipped_dir
 
-    try:
-        p = Path(str(resources.files("mapnav.data.configs")))
-        if p.is_dir():
-            return p
-    except ModuleNotFoundError:
-        pass
-    return Path(__file__).resolve().parents[2] / "configs"
+    return shipped_dir("configs")
 
 
 def suite_names() -> list[str]:

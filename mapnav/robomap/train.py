@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import json
 import math
-import os
 import time
 from pathlib import Path
 from typing import Literal
@@ -105,16 +104,6 @@ def load_train_config(path: Path, **overrides) -> TrainConfig:
         msg = "unknown key" if err["type"] == "extra_forbidden" else err["msg"]
         raise MapnavError(f"{path}: field {field!r}: {msg}{where}") from None
     return cfg  # relative paths (data, out, ship) are relative to the working directory
-
-
-def make_output_dir(out: Path) -> None:
-    """Create the output directory; one MapnavError line when it cannot be (a file in the way, no permission)."""
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise MapnavError(f"cannot create output directory {out}: {exc.strerror}") from None
-    if not os.access(out, os.W_OK):
-        raise MapnavError(f"cannot write to output directory {out}: permission denied")
 
 
 def lr_at(step: int, cfg: TrainConfig) -> float:
@@ -243,6 +232,7 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True, until: 
     `until` stops (with a checkpoint) after that many steps of the cfg.steps schedule: a time-boxed
     session that a later `resume=True` continues as if never interrupted.
     """
+    from mapnav.fileio import ensure_dir
     from mapnav.robomap.dataset import GroundingDataset, photometric_augment
     from mapnav.robomap.losses import get_loss
     from mapnav.robomap.model import load_model, save_model
@@ -259,7 +249,7 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True, until: 
         val = None
     if resume and not (out / "state.json").is_file():
         raise MapnavError(f"nothing to resume in {out}: no state.json (train without --resume first)")
-    make_output_dir(out)
+    ensure_dir(out)
     encoder = text_encoder or TextEncoder()
     text_emb = torch.from_numpy(encoder.encode(ds.texts))  # [T, 384]
     val_emb = torch.from_numpy(encoder.encode(val.texts)) if val is not None else None

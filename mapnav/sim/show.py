@@ -8,13 +8,11 @@ a temporary file in the target directory and renamed, so a failure never leaves 
 from __future__ import annotations
 
 import math
-import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
 
-from mapnav.errors import MapnavError
+from mapnav.fileio import atomic_write, check_writable_file
 from mapnav.geometry import Pose2D
 from mapnav.sim.camera import CameraConfig
 from mapnav.sim.world import ROBOT_RADIUS, World
@@ -74,16 +72,6 @@ def draw_map(ax, world: World, start: Pose2D, camera: CameraConfig = CameraConfi
     ax.grid(True, linewidth=0.3, alpha=0.5)
 
 
-def _check_writable(out: Path) -> None:
-    parent = out.parent if str(out.parent) else Path(".")
-    if out.is_dir():
-        raise MapnavError(f"--out {out} is a directory; give a file name like view.png")
-    if not parent.is_dir():
-        raise MapnavError(f"cannot write {out}: directory {parent} does not exist")
-    if not os.access(parent, os.W_OK):
-        raise MapnavError(f"cannot write {out}: directory {parent} is not writable")
-
-
 def save_show_png(world: World, out: str | Path, camera: CameraConfig = CameraConfig()) -> Path:
     """Render the start view and the map side by side into `out` (PNG, written atomically)."""
     import matplotlib
@@ -92,7 +80,7 @@ def save_show_png(world: World, out: str | Path, camera: CameraConfig = CameraCo
     from matplotlib.figure import Figure
 
     out = Path(out)
-    _check_writable(out)
+    check_writable_file(out)
     rgb = start_view(world, camera)
     fig = Figure(figsize=(12, 5.6), dpi=110)
     ax_view, ax_map = fig.subplots(1, 2, gridspec_kw={"width_ratios": [1, 1.25]})
@@ -102,18 +90,4 @@ def save_show_png(world: World, out: str | Path, camera: CameraConfig = CameraCo
     draw_map(ax_map, world, world.start_pose, camera)
     ax_map.set_title(f"{world.name} ({world.kind}, {len(world.objects)} objects)", fontsize=10)
     fig.tight_layout()
-    try:
-        fd, tmp = tempfile.mkstemp(dir=out.parent if str(out.parent) else ".", prefix=f".{out.name}.",
-                                   suffix=".tmp")
-    except OSError as exc:
-        raise MapnavError(f"cannot write {out}: {exc.strerror}") from None
-    try:
-        with os.fdopen(fd, "wb") as f:
-            fig.savefig(f, format="png")
-        os.replace(tmp, out)
-    except BaseException as exc:
-        Path(tmp).unlink(missing_ok=True)
-        if isinstance(exc, OSError):
-            raise MapnavError(f"cannot write {out}: {exc.strerror or exc}") from None
-        raise
-    return out
+    return atomic_write(out, lambda f: fig.savefig(f, format="png"))

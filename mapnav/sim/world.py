@@ -290,15 +290,9 @@ def load_world_file(path: str | Path) -> World:
 
 def worlds_dir() -> Path:
     """Where the shipped world files are: the installed package data, else the source tree."""
-    from importlib import resources
+    from mapnav.fileio import shipped_dir
 
-    try:
-        p = Path(str(resources.files("mapnav.data.worlds")))
-        if p.is_dir():
-            return p
-    except ModuleNotFoundError:
-        pass
-    return Path(__file__).resolve().parents[2] / "worlds"
+    return shipped_dir("worlds")
 
 
 def world_files() -> dict[str, Path]:

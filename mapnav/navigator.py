@@ -28,7 +28,7 @@ from mapnav.control.recoveries import default_recoveries
 from mapnav.geometry import wrap_angle
 from mapnav.goals import ACCEPT, LOOK_AROUND, GoalCandidate, RefusalPolicy, select_goals
 from mapnav.grounding import Grounder, Heatmap
-from mapnav.mapping.costmap import INSCRIBED, CostMap, CostmapConfig
+from mapnav.mapping.costmap import INSCRIBED, NO_INFORMATION, CostMap, CostmapConfig
 
 REACHED, REFUSED, FAILED = "reached", "refused", "failed"
 DEFAULT_REFUSAL_THRESHOLD = 0.35  # for grounders that do not carry their own
@@ -58,7 +58,7 @@ class EpisodeResult:
     outcome: str  # reached | refused | failed
     reason: str
     grounder: str
-    confidence: float  # best candidate score at the decision (fused affordance, [0, 1])
+    confidence: float  # the grounder's peak confidence at the decision (max over the views looked at), [0, 1]
     goal_xy: tuple[float, float] | None
     fallbacks: list[dict] = field(default_factory=list)
     path_length: float = 0.0  # metres driven
@@ -135,7 +135,7 @@ class Navigator:
 
     def _log_map(self) -> None:
         cm = self.costmap
-        known = np.nonzero((cm.cost != 255) | (cm.affordance_weight > 0))
+        known = np.nonzero((cm.cost != NO_INFORMATION) | (cm.affordance_weight > 0))
         if len(known[0]) == 0:
             return
         i0, i1 = known[0].min(), known[0].max() + 1
@@ -164,7 +164,7 @@ class Navigator:
 
         if self._components is None or self._components[0] != self.costmap.frames:
             cost = self.costmap.cost
-            traversable = ((cost < INSCRIBED) | (cost == 255)).astype(np.uint8)
+            traversable = ((cost < INSCRIBED) | (cost == NO_INFORMATION)).astype(np.uint8)
             self._components = (self.costmap.frames, cv2.connectedComponents(traversable, connectivity=8)[1])
         labels = self._components[1]
         here = self.costmap.world_to_cell(self.env.pose.xy)
@@ -245,7 +245,8 @@ class Navigator:
                 return
             if self.env.time - self._last_ground_t >= cfg.reground_every_s:
                 self.observe_and_ground()
-                if self.costmap.cost_at((cand.x, cand.y)) >= INSCRIBED and self.costmap.cost_at((cand.x, cand.y)) != 255:
+                goal_cost = self.costmap.cost_at((cand.x, cand.y))
+                if INSCRIBED <= goal_cost < NO_INFORMATION:
                     raise _Fallback("its goal became occupied in the updated map")
                 if not self._path_still_free(path):
                     self._event("the map changed under the path: replanning")
@@ -304,11 +305,17 @@ class Navigator:
 
     def _run(self, r: EpisodeResult, t_wall: float) -> None:
         cfg = self.config
+        prepare = getattr(self.grounder, "prepare", None)
+        if prepare is not None:  # load lazily-loaded parts (the text encoder) before the clock starts
+            prepare(self._instruction)
         t0 = time.perf_counter()
         heat = self.observe_and_ground()
         r.first_peak_uv = (heat.peak.u, heat.peak.v)
+        # Refusal compares the grounder's own peak confidence (what its threshold was calibrated on) with
+        # the threshold; candidates (ranked by fused affordance) must exist for it to count.
+        views_peak = heat.confidence
         cands = self.candidates()
-        best = cands[0].score if cands else None
+        best = views_peak if cands else None
         decision = self.policy.decide(best, looked_around=False)
         grounding_ms = (time.perf_counter() - t0) * 1000.0
         if decision.action == LOOK_AROUND:
@@ -317,10 +324,10 @@ class Navigator:
             start_yaw = self.env.pose.yaw
             for yaw in self.policy.look_around_yaws(start_yaw):
                 self._turn_to(yaw)
-                self.observe_and_ground()
+                views_peak = max(views_peak, self.observe_and_ground().confidence)
             self._turn_to(start_yaw)
             cands = self.candidates()
-            best = cands[0].score if cands else None
+            best = views_peak if cands else None
             decision = self.policy.decide(best, looked_around=True)
         r.confidence = round(float(decision.best_score), 4)
         r.candidates = [{"rank": c.rank, "x": round(c.x, 3), "y": round(c.y, 3), "score": round(c.score, 4)}

@@ -18,7 +18,6 @@ from mapnav.grounding import Heatmap, register_grounder, validate_instruction
 
 SHIPPED_WEIGHTS = Path(__file__).parent / "weights" / "robomap-sim-small.safetensors"
 MODEL_SIZE = 224
-DEFAULT_REFUSE_THRESHOLD = 0.5
 
 
 def _check_rgb(rgb: np.ndarray) -> np.ndarray:
@@ -49,10 +48,14 @@ class RobomapGrounder:
 
     @property
     def refuse_threshold(self) -> float:
-        """The checkpoint's refusal threshold on the peak value (set at shipping by the benchmark)."""
-        meta = self.checkpoint.get("meta", {})
-        value = meta.get("refuse_threshold", meta.get("train", {}).get("refuse_threshold", DEFAULT_REFUSE_THRESHOLD))
-        return float(value)
+        """The checkpoint's refusal threshold on the peak value (calibrated on val when training ends)."""
+        from mapnav.robomap.benchmark import refuse_threshold
+
+        return refuse_threshold(self.checkpoint)[0]
+
+    def prepare(self, instruction: str) -> None:
+        """Load the text encoder and embed `instruction` now, so the first predict() is only inference."""
+        self._text_embedding(validate_instruction(instruction))
 
     def _text_embedding(self, instruction: str):
         import torch
@@ -101,6 +104,9 @@ class PointGrounder:
     @property
     def refuse_threshold(self) -> float:
         return self.inner.refuse_threshold
+
+    def prepare(self, instruction: str) -> None:
+        self.inner.prepare(instruction)
 
     def predict(self, rgb: np.ndarray, instruction: str) -> Heatmap:
         from mapnav.robomap.synthesis import point_heatmap

@@ -36,6 +36,17 @@ def atomic_write(path: str | Path, write: Callable[[BinaryIO], None]) -> Path:
     return path
 
 
+def read_text_file(path: str | Path, what: str) -> str:
+    """A UTF-8 text file's contents; unreadable or not text -> one MapnavError line naming `what`."""
+    path = Path(path)
+    try:
+        return path.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise MapnavError(f"cannot read {what} {path}: {exc.strerror or exc}") from None
+    except UnicodeDecodeError:
+        raise MapnavError(f"{path}: not a UTF-8 text file") from None
+
+
 def check_writable_file(path: str | Path, what: str = "") -> Path:
     """Fail early (before any work) when `path` cannot be written: a directory, or a missing or
     read-only parent."""

@@ -198,11 +198,7 @@ def suite_from_yaml(text: str, source: str = "<suite>", path: Path | None = None
 
 
 def load_suite(name_or_path: str | Path) -> Suite:
+    from mapnav.fileio import read_text_file
+
     path = resolve_suite(name_or_path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise MapnavError(f"cannot read suite file {path}: {exc.strerror}") from None
-    except UnicodeDecodeError:
-        raise MapnavError(f"{path}: not a UTF-8 text file") from None
-    return suite_from_yaml(text, str(path), path)
+    return suite_from_yaml(read_text_file(path, "suite file"), str(path), path)

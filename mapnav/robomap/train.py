@@ -77,18 +77,13 @@ class TrainConfig(BaseModel):
 
 def load_train_config(path: Path, **overrides) -> TrainConfig:
     """Read and validate a training config; every mistake is one MapnavError naming the file, line and field."""
+    from mapnav.fileio import read_text_file
     from mapnav.sim.world import _line_of, parse_yaml
 
     path = Path(path)
     if not path.is_file():
         raise MapnavError(f"training config not found: {path}")
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise MapnavError(f"cannot read training config {path}: {exc.strerror}") from None
-    except UnicodeDecodeError:
-        raise MapnavError(f"{path}: not a UTF-8 text file") from None
-    raw, root = parse_yaml(text, str(path))
+    raw, root = parse_yaml(read_text_file(path, "training config"), str(path))
     raw = {} if raw is None else raw
     if not isinstance(raw, dict):
         raise MapnavError(f"{path} must be a mapping of training settings")

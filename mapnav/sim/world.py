@@ -278,14 +278,10 @@ def world_from_yaml(text: str, source: str = "<world>") -> World:
 
 
 def load_world_file(path: str | Path) -> World:
+    from mapnav.fileio import read_text_file
+
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise MapnavError(f"cannot read world file {path}: {exc.strerror}") from None
-    except UnicodeDecodeError:
-        raise MapnavError(f"{path}: not a UTF-8 text file") from None
-    return world_from_yaml(text, str(path))
+    return world_from_yaml(read_text_file(path, "world file"), str(path))
 
 
 def worlds_dir() -> Path:

@@ -6,24 +6,10 @@ import json
 import os
 import signal
 import subprocess
-import sys
 import time
 from pathlib import Path
 
-from mapnav.episodes.runner import WALL_CLOCK_FIELDS
-
-MAPNAV = [sys.executable, "-m", "mapnav.cli"]
-
-
-def _eval(out: Path, *extra: str, timeout: float = 120) -> subprocess.CompletedProcess:
-    return subprocess.run(MAPNAV + ["eval", "smoke", "--grounder", "oracle", "--out", str(out), "--json", *extra],
-                          capture_output=True, text=True, timeout=timeout)
-
-
-def _rows(out: Path) -> dict[str, dict]:
-    rows = [json.loads(line) for line in (out / "episodes.jsonl").read_text().splitlines()]
-    assert len({r["id"] for r in rows}) == len(rows), "an episode ran twice"
-    return {r["id"]: {k: v for k, v in r.items() if k not in WALL_CLOCK_FIELDS} for r in rows}
+from test_eval_cli import MAPNAV, _eval, _rows  # the eval-CLI helpers, shared
 
 
 def test_interrupted_eval_resumes_without_repeating(tmp_path: Path):

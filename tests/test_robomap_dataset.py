@@ -77,6 +77,28 @@ def test_epoch_order_is_a_seeded_permutation(tmp_path):
     assert not np.array_equal(o, ds.epoch_order(seed=1, epoch=1))
 
 
+def test_relation_balance_evens_out_relation_frequencies(tmp_path):
+    m = np.ones((224, 224), bool)
+    for i in range(4):  # per shard: 18 "near", 2 "behind"
+        rels = ["near"] * 18 + ["behind"] * 2
+        write_shard(tmp_path, i, _frames(1), [Sample(0, f"t{j}", r, 0, eval_mask=m) for j, r in enumerate(rels)])
+    ds = GroundingDataset(tmp_path)
+    rel = np.asarray(ds.relations)
+
+    def behind_share(b):
+        orders = [ds.epoch_order(seed=3, epoch=e, relation_balance=b) for e in range(50)]
+        assert all(len(o) == len(ds) for o in orders)
+        return float(np.mean([(rel[o] == "behind").mean() for o in orders]))
+
+    assert behind_share(0.0) == pytest.approx(0.1)  # the data's own frequency, a permutation
+    assert behind_share(1.0) == pytest.approx(0.5, abs=0.03)  # 72 near vs 8 behind drawn evenly
+    assert behind_share(0.5) == pytest.approx(np.sqrt(8) / (np.sqrt(8) + np.sqrt(72)), abs=0.03)  # = 0.25
+    o = ds.epoch_order(seed=3, epoch=0, relation_balance=1.0)
+    assert np.array_equal(o, ds.epoch_order(seed=3, epoch=0, relation_balance=1.0))  # seeded
+    blocks = o.reshape(4, 20) // 20  # still shard-grouped: each run of 20 draws comes from one shard
+    assert all(len(set(b.tolist())) == 1 for b in blocks) and sorted(blocks[:, 0].tolist()) == [0, 1, 2, 3]
+
+
 def test_photometric_augment_keeps_geometry():
     img = torch.zeros(4, 3, 224, 224, dtype=torch.uint8)
     img[:, :, 50:60, 70:90] = 200

@@ -116,3 +116,25 @@ def test_default_sim_small_shapes():
     assert out.shape == (1, 1, 224, 224)
     with pytest.raises(MapnavError, match="valid models"):
         build_model("sim-huge")
+
+
+def test_token_fusion_ignores_padding_and_needs_token_features():
+    cfg = ModelConfig(backbone=BackboneConfig(stem_channels=16, channels=32, blocks=1, fusion="film_attention",
+                                              text_tokens=24),
+                      decoder=DecoderConfig(bottleneck=16, cap_hidden=16))
+    model = build_model(cfg).eval()
+    assert model.text_tokens == 24
+    g = torch.Generator().manual_seed(0)
+    img = torch.randn(1, 3, 224, 224, generator=g)
+    text = torch.zeros(1, 25, 384)
+    text[:, :9] = torch.randn(1, 9, 384, generator=g)  # sentence vector + 8 tokens, 16 padding rows
+    with torch.no_grad():
+        full = model(img, text)
+        short = model(img, text[:, :9])  # the same tokens without padding
+        other = text.clone()
+        other[:, 5] = torch.randn(384, generator=g)  # one word changed
+        changed = model(img, other)
+    torch.testing.assert_close(full, short, atol=1e-5, rtol=1e-5)
+    assert (changed - full).abs().max() > 1e-4
+    with pytest.raises(MapnavError, match="token-level"):
+        model(img, torch.randn(1, 384))

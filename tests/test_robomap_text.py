@@ -28,3 +28,23 @@ def test_encode_is_normalised_semantic_and_cached():
     enc._load = lambda: (_ for _ in ()).throw(AssertionError("model reloaded"))
     again = enc.encode(["go to the red chair", "free space between the sweepers"])
     np.testing.assert_array_equal(again, e[[2, 0]])
+
+
+def test_token_features_carry_the_sentence_vector_and_real_tokens_only():
+    enc = TextEncoder()
+    texts = ["the space to the left of the chair", "the space to the right of the chair", "go"]
+    pooled = enc.encode(texts)
+    feats = enc.encode(texts, tokens=24)
+    assert feats.shape == (3, 25, 384) and feats.dtype == np.float32
+    np.testing.assert_allclose(feats[:, 0], pooled, atol=1e-5)  # row 0: the sentence vector
+    real = np.abs(feats[:, 1:]).sum(-1) > 0
+    # [CLS] + words + [SEP]; the batch's padding to its longest text is not copied in
+    n_ids = [len(enc._load().tokenize([t])["input_ids"][0]) for t in texts]
+    assert real.sum(1).tolist() == n_ids and n_ids[2] == 3
+    assert all(real[i, :n].all() for i, n in enumerate(n_ids))
+    # pooled, left/right are nearly one vector; the differing word's token features are far apart
+    assert pooled[0] @ pooled[1] > 0.95
+    a, b = feats[0, 1 + 5], feats[1, 1 + 5]  # token 5 of "[CLS] the space to the LEFT of the chair [SEP]"
+    assert a @ b / (np.linalg.norm(a) * np.linalg.norm(b)) < 0.9
+    alone = TextEncoder().encode(["go"], tokens=24)  # padding in a batch does not change a text's features
+    np.testing.assert_allclose(alone, feats[2:], atol=1e-4)

@@ -17,6 +17,7 @@ def register(app: typer.Typer) -> None:
         config: Path = typer.Argument(..., help="training config YAML, e.g. configs/train/sim-small.yaml"),
         resume: bool = typer.Option(False, "--resume", help="continue from the last checkpoint in OUT"),
         out: Path = typer.Option(None, "--out", help="output directory (overrides the config's `out`)"),
+        model: str = typer.Option(None, help="override the model preset, e.g. sim-small-attn, sim-small-tokens"),
         decoder: str = typer.Option(None, help="override the decoder (ablation): ahd, bilinear, deconv, pixelshuffle"),
         loss: str = typer.Option(None, help="override the loss: bce or softmax_ce"),
         fusion: str = typer.Option(None, help="override the text fusion: film, attention, film_attention"),
@@ -27,6 +28,6 @@ def register(app: typer.Typer) -> None:
 
         from mapnav.robomap.train import load_train_config, train
 
-        cfg = load_train_config(config, out=out, decoder=decoder, loss=loss, fusion=fusion, steps=steps)
+        cfg = load_train_config(config, out=out, model=model, decoder=decoder, loss=loss, fusion=fusion, steps=steps)
         metrics = train(cfg, resume=resume)
         typer.echo(json.dumps({"out": str(cfg.out), **metrics}))

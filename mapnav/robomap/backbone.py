@@ -12,6 +12,9 @@ Fusion with the instruction (`fusion`, chosen by measurement):
   attention       transformer layers on the 16 x 16 tokens: self-attention + cross-attention to
                   `text_slots` tokens projected from the sentence embedding
   film_attention  both
+With `text_tokens` > 0 the cross-attention also sees the instruction's contextual token features
+(projected to C), not only slots made from the sentence vector: pooling all but erases which side or
+which object a phrase names (cosine 0.97 between "left of the chair" and "right of the chair").
 Positional information (left/right, near/far = low/high in the image) comes from the positional
 embedding and the coordinate channels.
 
@@ -47,6 +50,7 @@ class BackboneConfig:
     attn_heads: int = 4
     text_slots: int = 4
     text_dim: int = 384
+    text_tokens: int = 0  # > 0: text input [B, 1 + text_tokens, D] (sentence vector + token features)
 
 
 class FiLM(nn.Module):
@@ -94,11 +98,13 @@ class TextAttentionLayer(nn.Module):
         self.norm3 = nn.LayerNorm(channels)
         self.mlp = nn.Sequential(nn.Linear(channels, 2 * channels), nn.GELU(), nn.Linear(2 * channels, channels))
 
-    def forward(self, tokens: torch.Tensor, text_tokens: torch.Tensor) -> torch.Tensor:
+    def forward(self, tokens: torch.Tensor, text_tokens: torch.Tensor,
+                text_padding: torch.Tensor | None = None) -> torch.Tensor:
         h = self.norm1(tokens)
         tokens = tokens + self.self_attn(h, h, h, need_weights=False)[0]
         h = self.norm2(tokens)
-        tokens = tokens + self.cross_attn(h, text_tokens, text_tokens, need_weights=False)[0]
+        tokens = tokens + self.cross_attn(h, text_tokens, text_tokens, key_padding_mask=text_padding,
+                                          need_weights=False)[0]
         return tokens + self.mlp(self.norm3(tokens))
 
 
@@ -133,11 +139,24 @@ class SimBackbone(nn.Module):
             self.pos16 = nn.Parameter(torch.zeros(1, GRID * GRID, c))
             nn.init.trunc_normal_(self.pos16, std=0.02)
             self.attn = nn.ModuleList(TextAttentionLayer(c, cfg.attn_heads) for _ in range(cfg.attn_layers))
+            self.token_proj = (nn.Sequential(nn.LayerNorm(cfg.text_dim), nn.Linear(cfg.text_dim, c))
+                               if cfg.text_tokens > 0 else None)
         else:
             self.attn = None
+            self.token_proj = None
         self.out_channels = c
 
     def forward(self, images: torch.Tensor, text: torch.Tensor) -> torch.Tensor:
+        """text: [B, D] sentence vectors, or [B, 1 + T, D] (row 0 the sentence vector, then token features,
+        all-zero rows = padding) when the config has text_tokens."""
+        words = None
+        if text.dim() == 3:
+            text, words = text[:, 0], text[:, 1:]
+            if self.token_proj is None:
+                words = None  # a pooled-only model ignores token features it was not trained with
+        elif self.token_proj is not None:
+            raise MapnavError("this model needs token-level text features: encode with tokens="
+                              f"{self.cfg.text_tokens}")
         x = self.trunk(images, text)  # [B, c0, 32, 32] (sim) or [B, 112, 16, 16] (effnet)
         b = x.shape[0]
         xy = coord_channels(b, x.shape[-1], x.device, x.dtype)
@@ -148,8 +167,14 @@ class SimBackbone(nn.Module):
             c = x.shape[1]
             tokens = x.flatten(2).transpose(1, 2) + self.pos16  # [B, 256, C]
             slots = self.text_slots(text).view(b, self.cfg.text_slots, c)  # [B, T, C]
+            padding = None
+            if words is not None:
+                pad_words = words.abs().sum(-1) == 0  # [B, L]
+                slots = torch.cat([slots, self.token_proj(words)], dim=1)
+                padding = torch.cat([torch.zeros(b, self.cfg.text_slots, dtype=torch.bool, device=x.device),
+                                     pad_words], dim=1)
             for layer in self.attn:
-                tokens = layer(tokens, slots)
+                tokens = layer(tokens, slots, padding)
             x = tokens.transpose(1, 2).reshape(b, c, GRID, GRID)
         return x
 

@@ -139,7 +139,7 @@ def evaluate_grounding(model_or_grounder, data_dir: str | Path, split: str = "va
 
             encoder = TextEncoder()
         used = sorted({int(ds.text_ids[i]) for i in chosen})
-        vecs = encoder.encode([ds.texts[t] for t in used])  # [T_used, 384], once per distinct text
+        vecs = encoder.encode([ds.texts[t] for t in used], tokens=model.text_tokens)  # once per distinct text
         emb = {t: torch.from_numpy(vecs[k]) for k, t in enumerate(used)}
         model.eval()
     prev_threads = torch.get_num_threads()
@@ -162,7 +162,7 @@ def evaluate_grounding(model_or_grounder, data_dir: str | Path, split: str = "va
                 if model is not None:
                     with torch.inference_mode():
                         img = torch.from_numpy(np.ascontiguousarray(rgb.transpose(0, 3, 1, 2)))  # [B, 3, 224, 224]
-                        t_emb = torch.stack([emb[int(ds.text_ids[lo + j])] for j in js])  # [B, 384]
+                        t_emb = torch.stack([emb[int(ds.text_ids[lo + j])] for j in js])  # [B, (1 + T,) 384]
                         heat = model.heatmap(model(model.normalise(img), t_emb))[:, 0].numpy()  # [B, 224, 224]
                 else:
                     heat = np.stack([np.asarray(grounder.predict(r, t).values, dtype=np.float32)
@@ -231,6 +231,11 @@ def _inputs(model, seed: int = 0):
     gen = torch.Generator().manual_seed(seed)
     img = torch.randint(0, 256, (1, 3, 224, 224), dtype=torch.uint8, generator=gen)
     text = torch.nn.functional.normalize(torch.randn(1, _text_dim(model), generator=gen), dim=1)
+    tokens = getattr(model, "text_tokens", 0)
+    if tokens:  # a typical 12-token instruction, the rest padding
+        words = torch.zeros(1, tokens, _text_dim(model))
+        words[:, :12] = torch.randn(1, min(12, tokens), _text_dim(model), generator=gen)
+        text = torch.cat([text[:, None], words], dim=1)
     return img, text
 
 

@@ -220,13 +220,27 @@ class GroundingDataset(torch.utils.data.Dataset):
             "kind": torch.tensor(kind),
         }
 
-    def epoch_order(self, seed: int, epoch: int) -> np.ndarray:
-        """A shard-grouped shuffle (shards in random order, samples shuffled within): cache-friendly."""
+    def epoch_order(self, seed: int, epoch: int, relation_balance: float = 0.0) -> np.ndarray:
+        """A shard-grouped shuffle (shards in random order, samples shuffled within): cache-friendly.
+
+        relation_balance b in [0, 1]: each shard's samples are drawn (with replacement, as many as it
+        holds) with weight count(relation) ** -b, so relation r is seen in proportion to count_r ** (1 - b):
+        0 keeps the data's frequencies, 1 shows every relation (and "absent") equally often. Why: the
+        generator yields "near"/"at" 15x as often as "behind", and the targets are per relation.
+        """
         rng = np.random.default_rng([seed, epoch])
+        weights = None
+        if relation_balance > 0:
+            rels, inverse, counts = np.unique(np.asarray(self.relations), return_inverse=True, return_counts=True)
+            weights = counts.astype(np.float64)[inverse] ** -float(relation_balance)
         order = []
         for si in rng.permutation(len(self.shards)):
             lo, hi = int(self.offsets[si]), int(self.offsets[si + 1])
-            order.append(lo + rng.permutation(hi - lo))
+            if weights is None:
+                order.append(lo + rng.permutation(hi - lo))
+            else:
+                w = weights[lo:hi]
+                order.append(lo + rng.choice(hi - lo, size=hi - lo, replace=True, p=w / w.sum()))
         return np.concatenate(order)
 
 

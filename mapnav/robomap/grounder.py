@@ -61,7 +61,8 @@ class RobomapGrounder:
         import torch
 
         if instruction not in self._emb:
-            self._emb[instruction] = torch.from_numpy(self.text.encode([instruction]))  # [1, 384]
+            self._emb[instruction] = torch.from_numpy(  # [1, 384] or [1, 1 + tokens, 384]
+                self.text.encode([instruction], tokens=self.model.text_tokens))
         return self._emb[instruction]
 
     def heatmap_224(self, rgb: np.ndarray, instruction: str) -> np.ndarray:

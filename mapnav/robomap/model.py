@@ -57,6 +57,8 @@ class ModelConfig:
 MODEL_CONFIGS: dict[str, ModelConfig] = {
     "sim-small": ModelConfig(),
     "sim-small-attn": ModelConfig(backbone=BackboneConfig(fusion="film_attention")),
+    "sim-small-tokens": ModelConfig(backbone=BackboneConfig(fusion="film_attention", text_tokens=24)),
+    "sim-small-tokens2": ModelConfig(backbone=BackboneConfig(fusion="film_attention", text_tokens=24, attn_layers=2)),
     "sim-small-bilinear": ModelConfig(decoder=DecoderConfig(name="bilinear")),
     "effnet-lite0": ModelConfig(backbone=BackboneConfig(trunk="effnet-lite0")),
 }
@@ -78,13 +80,19 @@ class RoboMapModel(nn.Module):
         self.register_buffer("pixel_mean", torch.tensor(IMAGE_MEAN).view(1, 3, 1, 1), persistent=False)
         self.register_buffer("pixel_std", torch.tensor(IMAGE_STD).view(1, 3, 1, 1), persistent=False)
 
+    @property
+    def text_tokens(self) -> int:
+        """How many token features the text input carries (0: the sentence vector [B, D] only)."""
+        return int(self.config.backbone.text_tokens) if self.config is not None else 0
+
     def normalise(self, images: torch.Tensor) -> torch.Tensor:
         """uint8 [B, 3, H, W] (0..255) or float in [0, 1] -> the normalised float input `forward` expects."""
         x = images.float() / 255.0 if images.dtype == torch.uint8 else images.float()
         return (x - self.pixel_mean) / self.pixel_std
 
     def forward(self, images: torch.Tensor, text_emb: torch.Tensor) -> torch.Tensor:
-        """images float [B, 3, 224, 224] normalised, text_emb [B, D] -> logits [B, 1, 224, 224]."""
+        """images float [B, 3, 224, 224] normalised, text_emb [B, D] (or [B, 1 + T, D], see text_tokens)
+        -> logits [B, 1, 224, 224]."""
         return self.decoder(self.backbone(images, text_emb))
 
     @staticmethod

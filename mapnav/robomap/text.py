@@ -113,32 +113,40 @@ class TextEncoder:
     def cache_info(self) -> dict[str, int]:
         return {"size": len(self._cache), "max": self.cache_size}
 
-    def encode(self, texts: list[str]) -> np.ndarray:
-        """texts: N strings -> float32 [N, 384], L2-normalised; repeated strings hit the cache."""
-        missing = list(dict.fromkeys(t for t in texts if t not in self._cache))
+    def encode(self, texts: list[str], tokens: int = 0) -> np.ndarray:
+        """texts: N strings -> float32 [N, 384], L2-normalised; repeated strings hit the cache.
+
+        tokens > 0: float32 [N, 1 + tokens, 384], row 0 the sentence vector, rows 1.. the contextual token
+        features (zero rows pad short texts; longer ones are cut). Why: the pooled vector of "left of the
+        chair" is 0.97 cosine to "right of the chair", while the words themselves stay apart per token.
+        """
+        key = (lambda t: t) if tokens <= 0 else (lambda t: (t, int(tokens)))
+        missing = list(dict.fromkeys(t for t in texts if key(t) not in self._cache))
         if missing:
             model = self._load()
-            emb = model.encode(missing, batch_size=64, convert_to_numpy=True, normalize_embeddings=True,
-                               show_progress_bar=False).astype(np.float32)
-            for t, e in zip(missing, emb):
-                self._cache[t] = e
-        out = np.empty((len(texts), TEXT_DIM), dtype=np.float32)
+            if tokens <= 0:
+                emb = model.encode(missing, batch_size=64, convert_to_numpy=True, normalize_embeddings=True,
+                                   show_progress_bar=False).astype(np.float32)
+                for t, e in zip(missing, emb):
+                    self._cache[key(t)] = e
+            else:
+                for b0 in range(0, len(missing), 256):
+                    chunk = missing[b0:b0 + 256]
+                    outs = model.encode(chunk, batch_size=64, output_value=None, convert_to_numpy=False,
+                                        show_progress_bar=False)
+                    for t, o in zip(chunk, outs):
+                        feat = np.zeros((1 + tokens, TEXT_DIM), dtype=np.float32)
+                        pooled = o["sentence_embedding"].float().cpu().numpy()
+                        feat[0] = pooled / max(float(np.linalg.norm(pooled)), 1e-12)
+                        real = o["attention_mask"].bool().cpu().numpy()  # the batch pads to its longest text
+                        tok = o["token_embeddings"].float().cpu().numpy()[real][:tokens]
+                        feat[1:1 + len(tok)] = tok
+                        self._cache[key(t)] = feat
+        shape = (len(texts), TEXT_DIM) if tokens <= 0 else (len(texts), 1 + tokens, TEXT_DIM)
+        out = np.empty(shape, dtype=np.float32)
         for i, t in enumerate(texts):
-            out[i] = self._cache[t]
-            self._cache.move_to_end(t)
+            out[i] = self._cache[key(t)]
+            self._cache.move_to_end(key(t))
         while len(self._cache) > self.cache_size:
             self._cache.popitem(last=False)
         return out
-
-    def encode_tokens(self, texts: list[str], max_tokens: int = 32) -> tuple[np.ndarray, np.ndarray]:
-        """Token-level features (not cached): float32 [N, L, 384] and a bool mask [N, L] of real tokens."""
-        model = self._load()
-        toks = model.encode(texts, output_value="token_embeddings", convert_to_numpy=False,
-                            show_progress_bar=False)
-        feats = np.zeros((len(texts), max_tokens, TEXT_DIM), dtype=np.float32)
-        mask = np.zeros((len(texts), max_tokens), dtype=bool)
-        for i, t in enumerate(toks):
-            n = min(int(t.shape[0]), max_tokens)
-            feats[i, :n] = t[:n].float().cpu().numpy()
-            mask[i, :n] = True
-        return feats, mask

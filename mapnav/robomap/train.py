@@ -19,7 +19,7 @@ from typing import Literal
 
 import numpy as np
 import torch
-from pydantic import BaseModel, ConfigDict, ValidationError, field_validator
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
 from mapnav.errors import MapnavError
 
@@ -41,6 +41,7 @@ class TrainConfig(BaseModel):
     min_lr_ratio: float = 0.02
     weight_decay: float = 0.1
     augment_strength: float = 1.0
+    relation_balance: float = Field(0.0, ge=0.0, le=1.0)  # 0: data frequencies; 1: every relation equally often
     seed: int = 0
     val_every: int = 500
     val_samples: int = 512
@@ -246,11 +247,12 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True, until: 
         raise MapnavError(f"nothing to resume in {out}: no state.json (train without --resume first)")
     ensure_dir(out)
     encoder = text_encoder or TextEncoder()
-    text_emb = torch.from_numpy(encoder.encode(ds.texts))  # [T, 384]
-    val_emb = torch.from_numpy(encoder.encode(val.texts)) if val is not None else None
     loss_fn = get_loss(cfg.loss)
 
     model = build_from_config(cfg)
+    tokens = model.text_tokens
+    text_emb = torch.from_numpy(encoder.encode(ds.texts, tokens=tokens))  # [T, 384] or [T, 1 + tokens, 384]
+    val_emb = torch.from_numpy(encoder.encode(val.texts, tokens=tokens)) if val is not None else None
     opt = make_optimizer(model, cfg)
     start = 0
     last = out / "last.safetensors"
@@ -267,7 +269,7 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True, until: 
 
     def order_of(epoch: int) -> np.ndarray:
         if epoch not in orders:
-            orders[epoch] = ds.epoch_order(cfg.seed, epoch)
+            orders[epoch] = ds.epoch_order(cfg.seed, epoch, relation_balance=cfg.relation_balance)
         return orders[epoch]
 
     def checkpoint(step: int) -> None:

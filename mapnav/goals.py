@@ -73,14 +73,17 @@ def select_goals(
     behind_penalty: float = 1.0,
     interior_margin_m: float = 0.35,
     interior_weight: float = 3.0,
+    core_fraction: float = 0.8,
 ) -> list[GoalCandidate]:
     """Up to k ranked goal candidates from `costmap.affordance` (see the module docstring).
 
     Peaks are found on the affordance smoothed by `smooth_sigma_m` (a lone hot cell smooths away
     below `min_score`; a region keeps its peak); score is the fused affordance at the peak cell. behind_penalty: metres added per metre a cell lies beyond
     the mass centroid as seen from the robot (prefers the side facing the robot). interior_weight:
-    metres added per metre a cell lies less than `interior_margin_m` inside the hot region (cells at
-    least half the peak), so goals sit inside regions rather than on their rim.
+    metres added per metre a cell lies less than `interior_margin_m` inside the region's core (cells at
+    least `core_fraction` of the peak), so goals sit inside regions rather than on their rim: a heatmap
+    falls off past a region's edge (a mask target's Gaussian tail), so its half-peak set is wider than
+    the region, by metres where the ground is seen at a glancing angle.
     """
     import cv2
 
@@ -134,9 +137,9 @@ def select_goals(
         away = mass_xy - robot_xy
         away = away / max(float(np.linalg.norm(away)), 1e-9)
         beyond = np.maximum((xy - mass_xy) @ away, 0.0)
-        # Depth inside the hot region (cells >= half the peak): a goal on the region's rim would let the
-        # robot stop, within the goal tolerance, just outside it.
-        hot = (smooth[a0:a1, b0:b1] >= 0.5 * smooth[i, j]).astype(np.uint8)
+        # Depth inside the region's core: a goal on the rim would let the robot stop, within the goal
+        # tolerance, just outside it.
+        hot = (smooth[a0:a1, b0:b1] >= core_fraction * smooth[i, j]).astype(np.uint8)
         depth = cv2.distanceTransform(np.pad(hot, 1), cv2.DIST_L2, 3)[1:-1, 1:-1] * res
         shallow = np.maximum(interior_margin_m - depth[ci, cj], 0.0)
         penalty = (d + behind_penalty * beyond + interior_weight * shallow

@@ -46,7 +46,9 @@ class NavConfig:
     min_separation_m: float = 1.0  # NMS between candidate peaks
     refusal_threshold: float | None = None  # None: the grounder's own (`refuse_threshold`), else 0.35
     look_around_views: int = 6
-    goal_tolerance_m: float = 0.25
+    goal_tolerance_m: float = 0.15
+    refine_within_m: float = 2.5  # re-place the goal from the fused map when this close to it (closer views)
+    max_refinements: int = 3  # per candidate
     max_fallbacks: int = 10
     max_recoveries: int = 3  # per candidate, before falling back
     seed: int = 0
@@ -227,9 +229,28 @@ class Navigator:
         ahead = path[int(np.argmin(d)):, :2]
         return polyline_is_free(self._planner_grid(), ahead[:: max(1, len(ahead) // 200)])
 
-    def _drive(self, cand: GoalCandidate, path: np.ndarray) -> None:
-        """Follow `path` to `cand`; returns when reached; raises _Fallback to give the candidate up."""
+    def _refined(self, cand: GoalCandidate) -> GoalCandidate | None:
+        """The same peak's goal re-placed on the current map, if it moved by more than 0.1 m.
+
+        Why: a far heatmap's edge pixels land metres apart on the ground, so a goal placed from afar can
+        sit on the region's rim; the views taken on the way are closer and weigh more in the fused layer.
+        """
+        sep = self.config.min_separation_m
+        same = [c for c in self.candidates()
+                if math.hypot(c.peak_xy[0] - cand.peak_xy[0], c.peak_xy[1] - cand.peak_xy[1]) < sep]
+        if not same:
+            return None
+        new = same[0]
+        if math.hypot(new.x - cand.x, new.y - cand.y) <= 0.1 or not self.reachable(new):
+            return None
+        return GoalCandidate(x=new.x, y=new.y, yaw=new.yaw, score=new.score, peak_xy=new.peak_xy, rank=cand.rank,
+                             mass_xy=new.mass_xy, goal_cost=new.goal_cost, offset_m=new.offset_m)
+
+    def _drive(self, cand: GoalCandidate, path: np.ndarray) -> GoalCandidate:
+        """Follow `path` to `cand`; returns the goal reached (`cand`, or its refinement on a closer map);
+        raises _Fallback to give the candidate up."""
         cfg = self.config
+        refinements = 0
         progress = ProgressChecker(required_movement=0.1, time_allowance=5.0)
         recoveries = default_recoveries(self.max_v, self.max_omega)
         n_recoveries = 0
@@ -242,9 +263,23 @@ class Navigator:
                 raise RuntimeError("the robot tipped over")
             if self.goal_checker.is_reached(pose, (cand.x, cand.y)):
                 self._step(0.0, 0.0)
-                return
+                return cand
             if self.env.time - self._last_ground_t >= cfg.reground_every_s:
                 self.observe_and_ground()
+                if (refinements < cfg.max_refinements
+                        and math.hypot(cand.x - pose.x, cand.y - pose.y) <= cfg.refine_within_m):
+                    new = self._refined(cand)
+                    if new is not None:
+                        res = self._plan(new)
+                        if res.success:
+                            refinements += 1
+                            self._event(f"goal refined to ({new.x:.2f}, {new.y:.2f}), "
+                                        f"{math.hypot(new.x - cand.x, new.y - cand.y):.2f} m from the last")
+                            cand, path = new, res.path
+                            self.follower.reset()
+                            if self.recorder is not None:
+                                self.recorder.log_path(path)
+                            continue
                 goal_cost = self.costmap.cost_at((cand.x, cand.y))
                 if INSCRIBED <= goal_cost < NO_INFORMATION:
                     raise _Fallback("its goal became occupied in the updated map")
@@ -370,7 +405,8 @@ class Navigator:
                             f"({cand.x:.2f}, {cand.y:.2f}) score {cand.score:.2f} in {res.planning_ms:.0f} ms")
                 if self.recorder is not None:
                     self.recorder.log_path(res.path)
-                self._drive(cand, res.path)
+                cand = self._drive(cand, res.path)
+                r.goal_xy = (round(cand.x, 3), round(cand.y, 3))
                 r.outcome = REACHED
                 r.reason = f"reached candidate #{cand.rank} (score {cand.score:.2f}) within {cfg.goal_tolerance_m} m"
                 return

@@ -101,3 +101,22 @@ def test_look_around_yaws_cover_the_circle():
     assert np.allclose(steps, math.pi / 3)
     with pytest.raises(MapnavError):
         RefusalPolicy(threshold=1.5)
+
+
+def test_goal_sits_inside_the_region_core_not_in_the_heatmap_tail():
+    # A region x in [4, 6], y in [3, 5], hottest at its near edge (seen closest, densest), with a 0.3 m
+    # Gaussian tail outside it, as a mask target's fall-off gives once projected onto the ground.
+    cm = _free_map()
+    g = cm.cell_to_world(np.argwhere(np.ones(cm.shape, bool))).reshape(cm.height, cm.width, 2)
+    x, y = g[..., 0], g[..., 1]
+    d = np.hypot(np.maximum(np.maximum(4.0 - x, x - 6.0), 0.0), np.maximum(np.maximum(3.0 - y, y - 5.0), 0.0))
+    inside = 1.0 - 0.2 * np.clip(x - 4.0, 0.0, 2.0) - 0.02 * np.abs(y - 4.0)
+    heat = np.where(d > 0, np.exp(-d**2 / (2 * 0.3**2)), inside).astype(np.float32)
+    cm.fuse_affordance(heat, np.ones(cm.shape, np.float32))
+    robot = Pose2D(1.0, 4.0, 0.0)
+    [core] = select_goals(cm, robot, k=1)
+    [half] = select_goals(cm, robot, k=1, core_fraction=0.5)
+    assert abs(core.peak_xy[0] - 4.0) < 0.15  # the peak is on the near rim
+    tolerance = 0.15  # the navigator's goal tolerance: the robot may stop anywhere this close to the goal
+    assert core.x - tolerance > 4.0  # anywhere it stops is inside the region
+    assert half.x - tolerance < 4.0 < core.x  # the half-peak "interior" reaches into the tail: it may not be

@@ -18,7 +18,7 @@ import pytest
 from mapnav.robomap.grounder import SHIPPED_WEIGHTS
 
 FRAMES = 30
-MIN_PEAK_IN_REGION = 0.45  # shipped model: 0.50 (robomap-sim-small, 10k steps)
+MIN_PEAK_IN_REGION = 0.70  # shipped model: 0.767 (robomap-sim-small, sim-small-tokens2, 10k steps); previous 0.50
 SEED_OFFSET = 2000
 
 pytestmark = pytest.mark.skipif(

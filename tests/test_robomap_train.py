@@ -1,6 +1,7 @@
 """`mapnav train` end to end on a tiny dataset: config errors, exact resume, validation, the grounders."""
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -54,11 +55,15 @@ def test_config_errors_name_file_and_field(tmp_path):
         load_train_config(tmp_path / "none.yaml")
 
 
-def test_shipped_recipe_parses():
+def test_shipped_recipe_is_the_one_the_shipped_model_was_trained_with():
     cfg = load_train_config("configs/train/sim-small.yaml")
-    # The recipe the shipped model was trained with (chosen with configs/train/ablation.yaml).
-    assert cfg.model == "sim-small-attn" and cfg.loss == "softmax_ce" and cfg.weight_decay == 0.1
     assert cfg.ship is not None and cfg.ship.name == "robomap-sim-small.safetensors"
+    shipped = json.loads(Path("mapnav/robomap/weights/robomap-sim-small.json").read_text())["meta"]["train"]
+    recipe = cfg.model_dump(mode="json")
+    for key in ("data", "model", "decoder", "fusion", "loss", "steps", "batch_size", "lr", "warmup_steps",
+                "min_lr_ratio", "weight_decay", "augment_strength", "relation_balance", "seed"):
+        default = TrainConfig.model_fields[key].default
+        assert recipe[key] == shipped.get(key, default), key
 
 
 def test_warmup_then_cosine():

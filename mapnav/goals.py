@@ -5,7 +5,8 @@
 high-probability mass (the heat-weighted centroid of cells above half the peak value, within half
 the separation) if that cell is free, else the nearest acceptable cell to it, preferring the side
 facing the robot (heat on a chair's footprint puts the goal in front of the chair, not behind it).
-Acceptable: cost < `max_goal_cost`, and, by default, unknown cells too (a goal "in the distance"
+Acceptable: cost < `max_goal_cost` (200: about 8 cm beyond the padded inscribed radius, so an "at the
+shelf" goal can stand within the 0.6 m the words allow), and, by default, unknown cells too (a goal "in the distance"
 lies beyond the mapped range; the navigator replans as the map fills in), at a distance penalty so
 known-free cells win when about as close. Every candidate records both its peak and its goal pose;
 nothing is moved silently. Peaks with no acceptable cell within `search_radius_m` are dropped.
@@ -66,7 +67,7 @@ def select_goals(
     min_separation_m: float = 1.0,
     smooth_sigma_m: float = 0.1,
     min_score: float = 0.05,
-    max_goal_cost: int = 128,
+    max_goal_cost: int = 200,
     allow_unknown: bool = True,
     unknown_penalty_m: float = 0.3,
     search_radius_m: float = 1.5,

@@ -48,7 +48,7 @@ class NavConfig:
     look_around_views: int = 6
     goal_tolerance_m: float = 0.15
     refine_within_m: float = 2.5  # re-place the goal from the fused map when this close to it (closer views)
-    max_refinements: int = 3  # per candidate
+    max_refinements: int = 3  # per candidate (and twice as many re-placements of a goal the map blocked)
     max_fallbacks: int = 10
     max_recoveries: int = 3  # per candidate, before falling back
     seed: int = 0
@@ -250,7 +250,7 @@ class Navigator:
         """Follow `path` to `cand`; returns the goal reached (`cand`, or its refinement on a closer map);
         raises _Fallback to give the candidate up."""
         cfg = self.config
-        refinements = 0
+        refinements = moves = 0
         progress = ProgressChecker(required_movement=0.1, time_allowance=5.0)
         recoveries = default_recoveries(self.max_v, self.max_omega)
         n_recoveries = 0
@@ -266,23 +266,26 @@ class Navigator:
                 return cand
             if self.env.time - self._last_ground_t >= cfg.reground_every_s:
                 self.observe_and_ground()
-                if (refinements < cfg.max_refinements
-                        and math.hypot(cand.x - pose.x, cand.y - pose.y) <= cfg.refine_within_m):
-                    new = self._refined(cand)
-                    if new is not None:
-                        res = self._plan(new)
-                        if res.success:
-                            refinements += 1
-                            self._event(f"goal refined to ({new.x:.2f}, {new.y:.2f}), "
-                                        f"{math.hypot(new.x - cand.x, new.y - cand.y):.2f} m from the last")
-                            cand, path = new, res.path
-                            self.follower.reset()
-                            if self.recorder is not None:
-                                self.recorder.log_path(path)
-                            continue
                 goal_cost = self.costmap.cost_at((cand.x, cand.y))
-                if INSCRIBED <= goal_cost < NO_INFORMATION:
-                    raise _Fallback("its goal became occupied in the updated map")
+                blocked = INSCRIBED <= goal_cost < NO_INFORMATION
+                near = math.hypot(cand.x - pose.x, cand.y - pose.y) <= cfg.refine_within_m
+                if (blocked and moves < 2 * cfg.max_refinements) or (near and refinements < cfg.max_refinements):
+                    # A goal the new map puts on an obstacle is re-placed by the same peak before giving up.
+                    new = self._refined(cand)
+                    res = self._plan(new) if new is not None else None
+                    if res is not None and res.success:
+                        refinements += 0 if blocked else 1
+                        moves += 1
+                        self._event(f"goal {'re-placed off the obstacle' if blocked else 'refined'} to "
+                                    f"({new.x:.2f}, {new.y:.2f}), {math.hypot(new.x - cand.x, new.y - cand.y):.2f} m "
+                                    "from the last")
+                        cand, path = new, res.path
+                        self.follower.reset()
+                        if self.recorder is not None:
+                            self.recorder.log_path(path)
+                        continue
+                    if blocked:
+                        raise _Fallback("its goal became occupied in the updated map")
                 if not self._path_still_free(path):
                     self._event("the map changed under the path: replanning")
                     res = self._plan(cand)

@@ -53,7 +53,7 @@ def test_peak_on_an_obstacle_gets_a_free_goal_on_the_robot_side():
     robot = Pose2D(2.0, 4.0, 0.0)
     [g] = select_goals(cm, robot, k=1)
     assert math.hypot(g.peak_xy[0] - 5.0, g.peak_xy[1] - 4.0) < 0.1
-    assert cm.cost_at((g.x, g.y)) < 128  # free enough to stand on
+    assert cm.cost_at((g.x, g.y)) < 200  # free enough to stand on (max_goal_cost)
     assert g.x < 5.0 - 0.25 and abs(g.y - 4.0) < 0.3  # in front of the chair, facing the robot's side
     assert g.offset_m < 1.0
     assert abs(g.yaw) < 0.3  # facing the peak (+x)

@@ -67,7 +67,7 @@ def test_tall_things_out_of_band_are_not_obstacles():
 
 
 def test_inflation_follows_the_nav2_formula_exactly():
-    cfg = CostmapConfig(inscribed_radius=0.2, inflation_radius=0.6, cost_scaling_factor=4.0)
+    cfg = CostmapConfig(inscribed_radius=0.2, footprint_padding=0.0, inflation_radius=0.6, cost_scaling_factor=4.0)
     cm = CostMap((0.0, 0.0), (4.0, 4.0), cfg)
     cm.set_occupancy(np.argwhere(np.ones(cm.shape, bool)), CELL_FREE)
     centre = np.array([40, 40])
@@ -87,6 +87,18 @@ def test_inflation_follows_the_nav2_formula_exactly():
     assert cost[40 + 13, 40] == 0
     assert inflation_cost(np.array([0.0, 0.2, 0.25, 0.61]), cfg).tolist() == [254, 253, 206, 0]
     assert cm.obstacle_distance(cm.cell_to_world(centre + (0, 8))) == pytest.approx(0.4, abs=1e-6)
+
+
+def test_footprint_padding_widens_the_inscribed_disc_and_shifts_the_decay():
+    cfg = CostmapConfig(inscribed_radius=0.2, footprint_padding=0.05, inflation_radius=0.6, cost_scaling_factor=4.0)
+    # r = 0.25: 0.22 m is now inscribed (a lethal cell's surface may be up to half a cell nearer)
+    assert inflation_cost(np.array([0.0, 0.22, 0.25, 0.30, 0.61]), cfg).tolist() == [
+        254, 253, 253, math.floor(252 * math.exp(-4.0 * 0.05)), 0]
+    assert CostmapConfig().footprint_padding == 0.05
+    with pytest.raises(MapnavError, match="footprint_padding"):
+        CostmapConfig(footprint_padding=-0.01)
+    with pytest.raises(MapnavError, match="inscribed_radius \\+ footprint_padding"):
+        CostmapConfig(inscribed_radius=0.3, footprint_padding=0.1, inflation_radius=0.35)
 
 
 def test_unknown_cells_keep_255_unless_inflated_to_inscribed():

@@ -17,8 +17,8 @@ Obstacle layer (per cell: unknown / free / lethal), Nav2's obstacle-layer rules 
   intervals merged per bin and each merged interval traced once: a 224x224 frame in a few ms.
   The robot's own disc (`footprint_clear_radius`, covering the blind ring under the camera) is free.
 
-Inflation, exactly Nav2's: lethal 254 at obstacle cells, 253 within `inscribed_radius`, beyond it
-`floor(252 * exp(-cost_scaling_factor * (d - inscribed_radius)))` up to `inflation_radius`, 0 beyond;
+Inflation, exactly Nav2's: lethal 254 at obstacle cells, 253 within r = `inscribed_radius` +
+`footprint_padding`, beyond it `floor(252 * exp(-cost_scaling_factor * (d - r)))` up to `inflation_radius`, 0 beyond;
 d is the Euclidean distance between cell centres (OpenCV's exact distance transform). Unknown cells stay
 255 unless inflated to >= 253 (Nav2's rule). Only the window an update touched is re-inflated.
 
@@ -63,6 +63,9 @@ CELL_OCCUPIED = 1
 class CostmapConfig:
     resolution: float = 0.05  # m per cell
     inscribed_radius: float = ROBOT_RADIUS  # m
+    footprint_padding: float = 0.05  # m added to the inscribed radius (Nav2's footprint_padding): a lethal
+    # cell stands for a surface anywhere in its 5 cm, and edges seen edge-on (table corners, door jambs) were
+    # mapped up to 7 cm short; without it the oracle's runs touched them in 3 of 78 standard episodes
     inflation_radius: float = 0.55  # m
     cost_scaling_factor: float = 3.0  # 1/m
     obstacle_min_height: float = 0.05  # m above the ground; lower hits are floor
@@ -78,14 +81,16 @@ class CostmapConfig:
 
     def __post_init__(self) -> None:
         for f in fields(self):
-            if f.name != "affordance_prior_weight" and not getattr(self, f.name) > 0:
+            if f.name not in ("affordance_prior_weight", "footprint_padding") and not getattr(self, f.name) > 0:
                 raise MapnavError(f"costmap {f.name} must be > 0, got {getattr(self, f.name)}")
+        if self.footprint_padding < 0:
+            raise MapnavError(f"costmap footprint_padding must be >= 0, got {self.footprint_padding}")
         if self.affordance_prior_weight < 0:
             raise MapnavError(f"costmap affordance_prior_weight must be >= 0, got {self.affordance_prior_weight}")
-        if self.inflation_radius < self.inscribed_radius:
+        if self.inflation_radius < self.inscribed_radius + self.footprint_padding:
             raise MapnavError(
-                f"costmap inflation_radius ({self.inflation_radius}) must be >= inscribed_radius "
-                f"({self.inscribed_radius})"
+                f"costmap inflation_radius ({self.inflation_radius}) must be >= inscribed_radius + "
+                f"footprint_padding ({self.inscribed_radius + self.footprint_padding:g})"
             )
         if self.obstacle_max_height <= self.obstacle_min_height:
             raise MapnavError("costmap obstacle_max_height must be above obstacle_min_height")
@@ -94,9 +99,10 @@ class CostmapConfig:
 def inflation_cost(distance_m: np.ndarray, config: CostmapConfig) -> np.ndarray:
     """uint8 Nav2 cost of cells at `distance_m` (float [...]) from the nearest lethal cell centre."""
     d = np.asarray(distance_m, dtype=np.float64)
-    decay = MAX_INFLATED * np.exp(-config.cost_scaling_factor * (d - config.inscribed_radius))
+    inscribed = config.inscribed_radius + config.footprint_padding
+    decay = MAX_INFLATED * np.exp(-config.cost_scaling_factor * (d - inscribed))
     cost = np.where(d <= config.inflation_radius + 1e-6, np.floor(decay), FREE_SPACE)
-    cost = np.where(d <= config.inscribed_radius + 1e-6, INSCRIBED, cost)
+    cost = np.where(d <= inscribed + 1e-6, INSCRIBED, cost)
     cost = np.where(d <= 1e-6, LETHAL, cost)
     return cost.astype(np.uint8)
 

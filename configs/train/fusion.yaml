@@ -1,8 +1,10 @@
 # The fusion ablation budget: how the instruction enters the visual tokens, measured on the shipped
 # recipe's data and loss at a short budget (val peak-in-region per relation decides).
-#   mapnav train configs/train/fusion.yaml --model sim-small-attn   --out runs/fusion/pooled
-#   mapnav train configs/train/fusion.yaml --model sim-small-tokens --out runs/fusion/tokens
-#   mapnav bench grounding --data data/grounding-v2 --split val --ablation runs/fusion
+#   mapnav train configs/train/fusion.yaml --model sim-small-attn    --out runs/fusion/pooled
+#   mapnav train configs/train/fusion.yaml --model sim-small-tokens2 --out runs/fusion/tokens2
+#   mapnav bench grounding --data data/grounding-v2 --split val --weights runs/fusion/<run>/final.safetensors
+# Measured (val peak-in-region, 1,523 samples): pooled 0.458, tokens2 0.459 overall; in_front_of 0.07 -> 0.25,
+# right_of 0.22 -> 0.35, left_of 0.15 -> 0.18 (see the model card). sim-small-tokens (one layer) was not run.
 data: data/grounding-v2
 model: sim-small-attn
 loss: softmax_ce

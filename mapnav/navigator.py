@@ -18,7 +18,7 @@ from __future__ import annotations
 import hashlib
 import math
 import time
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 
 import numpy as np
 
@@ -243,8 +243,7 @@ class Navigator:
         new = same[0]
         if math.hypot(new.x - cand.x, new.y - cand.y) <= 0.1 or not self.reachable(new):
             return None
-        return GoalCandidate(x=new.x, y=new.y, yaw=new.yaw, score=new.score, peak_xy=new.peak_xy, rank=cand.rank,
-                             mass_xy=new.mass_xy, goal_cost=new.goal_cost, offset_m=new.offset_m)
+        return replace(new, rank=cand.rank)  # the same candidate, re-placed: it keeps its rank
 
     def _drive(self, cand: GoalCandidate, path: np.ndarray) -> GoalCandidate:
         """Follow `path` to `cand`; returns the goal reached (`cand`, or its refinement on a closer map);

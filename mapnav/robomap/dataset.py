@@ -231,7 +231,7 @@ class GroundingDataset(torch.utils.data.Dataset):
         rng = np.random.default_rng([seed, epoch])
         weights = None
         if relation_balance > 0:
-            rels, inverse, counts = np.unique(np.asarray(self.relations), return_inverse=True, return_counts=True)
+            _, inverse, counts = np.unique(np.asarray(self.relations), return_inverse=True, return_counts=True)
             weights = counts.astype(np.float64)[inverse] ** -float(relation_balance)
         order = []
         for si in rng.permutation(len(self.shards)):

@@ -12,7 +12,7 @@ from mapnav.errors import MapnavError
 from mapnav.grounding import make_grounder
 from mapnav.robomap.dataset import KIND_EMPTY, KIND_MASK, Sample, write_shard
 from mapnav.robomap.text import TextEncoder
-from mapnav.robomap.train import TrainConfig, load_train_config, lr_at, train
+from mapnav.robomap.train import TrainConfig, load_train_config, lr_at, reworded_ids, rewordings, train
 
 
 @pytest.fixture(scope="module")
@@ -61,9 +61,32 @@ def test_shipped_recipe_is_the_one_the_shipped_model_was_trained_with():
     shipped = json.loads(Path("mapnav/robomap/weights/robomap-sim-small.json").read_text())["meta"]["train"]
     recipe = cfg.model_dump(mode="json")
     for key in ("data", "model", "decoder", "fusion", "loss", "steps", "batch_size", "lr", "warmup_steps",
-                "min_lr_ratio", "weight_decay", "augment_strength", "relation_balance", "seed"):
+                "min_lr_ratio", "weight_decay", "augment_strength", "relation_balance", "rephrase",
+                "rephrase_per_spec", "seed"):
         default = TrainConfig.model_fields[key].default
         assert recipe[key] == shipped.get(key, default), key
+
+
+def test_rewordings_share_a_spec_and_swap_deterministically():
+    from mapnav.tasks.phrasings import parse, split_of
+
+    texts = ["go in front of the chair", "stop in front of the seat", "the red cube", "go to the chair"]
+    extra, variants = rewordings(texts, per_spec=6, seed=0)
+    assert (extra, [v.tolist() for v in variants]) == (lambda e, v: (e, [x.tolist() for x in v]))(
+        *rewordings(texts, per_spec=6, seed=0))
+    table = texts + extra
+    assert variants[0].tolist() == variants[1].tolist()  # one spec, one set of rewordings
+    assert len(variants[2]) == 0  # no template words "the red cube"
+    assert 3 <= len(variants[0]) <= 6 and all(i >= len(texts) for i in variants[0])
+    for i in variants[0]:
+        assert parse(table[i]) in (None, parse(texts[0])) and split_of(table[i]) != "heldout", table[i]
+    ids = torch.tensor([0, 1, 2, 3] * 8)
+    a, b = reworded_ids(ids, variants, 0.5, seed=0, step=3), reworded_ids(ids, variants, 0.5, seed=0, step=3)
+    assert torch.equal(a, b) and not torch.equal(a, reworded_ids(ids, variants, 0.5, seed=0, step=4))
+    assert torch.equal(a[2::4], ids[2::4])  # nothing to swap to
+    swapped = a[0::4] != 0
+    assert 0 < int(swapped.sum()) < 8 and all(int(i) in variants[0] for i in a[0::4][swapped])
+    assert torch.equal(reworded_ids(ids, variants, 0.0, seed=0, step=3), ids)
 
 
 def test_warmup_then_cosine():

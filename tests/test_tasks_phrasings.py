@@ -5,7 +5,8 @@ import pytest
 
 from mapnav.sim.categories import ABSENT_NOUNS, CATEGORIES
 from mapnav.tasks.phrasings import (
-    FAMILIES, HELDOUT, PATH_WORDS, TRAIN, family_of, match, parse, phrase, plural_words, pluralise, singular_words, split_of,
+    FAMILIES, HELDOUT, PATH_WORDS, TRAIN, family_of, match, normalise, parse, phrase, plural_words, pluralise,
+    recombined_templates, rephrase, singular_words, split_of,
 )
 from mapnav.tasks.spec import RELATIONS, GoalSpec
 
@@ -133,3 +134,28 @@ def test_nouns_and_plurals():
             assert parse(f"go near the {w}") == spec("near", name), w
     for noun in ABSENT_NOUNS:
         assert parse(f"go to the {noun}") == spec("at", noun.replace(" ", "_")), noun
+
+
+def test_rewordings_come_from_train_templates_and_never_reproduce_a_template():
+    known = {normalise(t) for _, ts in FAMILIES.values() for t in ts}
+    made = recombined_templates()
+    assert set(made) == set(FAMILIES)
+    for family, templates in made.items():
+        assert len(templates) >= 8, family
+        for t in templates:
+            assert normalise(t) not in known, t
+            assert not t.startswith("position"), t  # only HELDOUT templates open with "position yourself"
+    assert "park behind the {obj}" not in made["behind"] and "go behind the {obj}" not in made["behind"]
+    assert "drive in front of the {obj}" in made["in_front_of"]
+    assert "go to the space behind the {obj}" in made["behind"]
+
+
+def test_rephrase_keeps_the_spec_words():
+    rng = np.random.default_rng(0)
+    for s in [spec("in_front_of", "chair"), spec("between", "chair", "table"), spec("along", "path", distance=3.0),
+              spec("free_space_in", "room"), spec("between", "bench", "bench")]:
+        for _ in range(10):
+            text = rephrase(s, rng)
+            assert "{" not in text and split_of(text) != "heldout", text
+            if s.relation == "along" and s.distance is not None:
+                assert "3" in text

@@ -1,7 +1,8 @@
 """Training RoboMAP on `mapnav datagen` shards: the paper's recipe scaled to a 2-core CPU.
 
 AdamW (0.9, 0.999), weight decay 0.1 on weights (not norms/biases), linear warm-up then cosine decay,
-frozen text encoder (one embedding per distinct text, computed once), photometric augmentation only,
+frozen text encoder (one embedding per distinct text, computed once), photometric augmentation only
+for images (a flip would swap left and right), optional rewording of instructions (`rephrase`),
 bf16 autocast on CUDA only (fp32 on CPU). Checkpoints in OUT/: last.safetensors + last.json (model,
 fp32), last.optim.safetensors (AdamW moments) and state.json (step); `resume=True` continues exactly:
 the sample order and the augmentation noise are functions of (seed, step), not of process history.
@@ -42,6 +43,8 @@ class TrainConfig(BaseModel):
     weight_decay: float = 0.1
     augment_strength: float = 1.0
     relation_balance: float = Field(0.0, ge=0.0, le=1.0)  # 0: data frequencies; 1: every relation equally often
+    rephrase: float = Field(0.0, ge=0.0, le=1.0)  # chance a sample's instruction is swapped for a rewording
+    rephrase_per_spec: int = Field(8, ge=1)  # rewordings made (and embedded) per distinct goal spec
     seed: int = 0
     val_every: int = 500
     val_samples: int = 512
@@ -161,6 +164,58 @@ def sample_indices(step: int, batch: int, n: int, order_of) -> np.ndarray:
     return np.array([order_of(int(p // n))[int(p % n)] for p in pos])
 
 
+def rewordings(texts: list[str], per_spec: int, seed: int) -> tuple[list[str], list[np.ndarray]]:
+    """(extra texts, per text id the ids into texts + extra of its goal spec's rewordings).
+
+    Rewordings come from `phrasings.recombined_templates` (TRAIN wordings only), `per_spec` per distinct
+    spec, fixed by `seed` and the order of first appearance, so a resumed run embeds the same table.
+    A text no template words (a hand-written dataset) gets no rewordings.
+    """
+    from mapnav.tasks.phrasings import parse, rephrase
+
+    spec_ids: dict[str, int] = {}
+    spec_of: list[int] = []
+    specs = []
+    for t in texts:
+        spec = parse(t)
+        if spec is None:
+            spec_of.append(-1)
+            continue
+        key = spec.model_dump_json()
+        if key not in spec_ids:
+            spec_ids[key] = len(specs)
+            specs.append(spec)
+        spec_of.append(spec_ids[key])
+    index = {t: i for i, t in enumerate(texts)}
+    extra: list[str] = []
+    per_spec_ids: list[np.ndarray] = []
+    for k, spec in enumerate(specs):
+        rng = np.random.default_rng([seed, k])
+        ids = []
+        for _ in range(per_spec):
+            t = rephrase(spec, rng)
+            if t not in index:
+                index[t] = len(texts) + len(extra)
+                extra.append(t)
+            ids.append(index[t])
+        per_spec_ids.append(np.unique(ids))
+    empty = np.zeros(0, dtype=np.int64)
+    return extra, [per_spec_ids[s] if s >= 0 else empty for s in spec_of]
+
+
+def reworded_ids(text_ids: torch.Tensor, variants: list[np.ndarray], chance: float, seed: int,
+                 step: int) -> torch.Tensor:
+    """Each text id swapped, with probability `chance`, for one of its rewordings: a function of (seed, step)."""
+    rng = np.random.default_rng([seed, step, 1])
+    swap, pick = rng.random(len(text_ids)), rng.random(len(text_ids))
+    out = text_ids.clone()
+    for i, t in enumerate(text_ids.tolist()):
+        v = variants[t]
+        if len(v) and swap[i] < chance:
+            out[i] = int(v[int(pick[i] * len(v))])
+    return out
+
+
 def collate(ds, indices) -> dict[str, torch.Tensor]:
     items = [ds[int(i)] for i in indices]
     return {k: torch.stack([it[k] for it in items]) for k in items[0]}
@@ -251,7 +306,8 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True, until: 
 
     model = build_from_config(cfg)
     tokens = model.text_tokens
-    text_emb = torch.from_numpy(encoder.encode(ds.texts, tokens=tokens))  # [T, 384] or [T, 1 + tokens, 384]
+    extra, variants = rewordings(list(ds.texts), cfg.rephrase_per_spec, cfg.seed) if cfg.rephrase > 0 else ([], [])
+    text_emb = torch.from_numpy(encoder.encode(list(ds.texts) + extra, tokens=tokens))  # [T, (1 + tokens,) 384]
     val_emb = torch.from_numpy(encoder.encode(val.texts, tokens=tokens)) if val is not None else None
     opt = make_optimizer(model, cfg)
     start = 0
@@ -296,8 +352,11 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True, until: 
             gen = torch.Generator().manual_seed(cfg.seed * 1_000_003 + step)
             batch = collate(ds, sample_indices(step, cfg.batch_size, len(ds), order_of))
             images = model.normalise(photometric_augment(batch["rgb"], gen, cfg.augment_strength).to(device))
+            text_ids = batch["text_id"]
+            if cfg.rephrase > 0:
+                text_ids = reworded_ids(text_ids, variants, cfg.rephrase, cfg.seed, step)
             with torch.autocast("cuda", dtype=torch.bfloat16, enabled=device == "cuda"):
-                logits = model(images, text_emb[batch["text_id"]].to(device))
+                logits = model(images, text_emb[text_ids].to(device))
             loss = loss_fn(logits, batch["target"].to(device))
             opt.zero_grad(set_to_none=True)
             loss.backward()

@@ -191,8 +191,18 @@ def phrase(spec: GoalSpec, rng: np.random.Generator, split: Split) -> str:
     """One instruction for `spec` from the `split` templates, with randomly chosen words."""
     if split not in SPLITS:
         raise ValueError(f"split must be 'train' or 'heldout', not {split!r}")
+    return _fill(str(rng.choice(SPLITS[split][family_of(spec)])), spec, rng)
+
+
+def rephrase(spec: GoalSpec, rng: np.random.Generator) -> str:
+    """One training-time rewording of `spec` from `recombined_templates()` (TRAIN templates if it has none)."""
     family = family_of(spec)
-    template = str(rng.choice(SPLITS[split][family]))
+    options = recombined_templates()[family] or TRAIN[family]
+    return _fill(str(options[int(rng.integers(len(options)))]), spec, rng)
+
+
+def _fill(template: str, spec: GoalSpec, rng: np.random.Generator) -> str:
+    family = family_of(spec)
 
     def pick(options: tuple[str, ...]) -> str:
         return str(options[int(rng.integers(len(options)))])
@@ -210,6 +220,50 @@ def phrase(spec: GoalSpec, rng: np.random.Generator, split: Split) -> str:
     elif family != "free_space_room":
         slots["obj"] = pick(singular_words(spec.objects[0]))
     return template.format(**slots)
+
+
+# ---- training-time rewording ---------------------------------------------------------------------
+
+# Verbs that open TRAIN templates. MOTION ones also take "to X" / "up to" / "onto"; all of them take a
+# place ("behind the X", "near the X", "to the left of the X").
+MOTION_OPENERS = ("go", "drive", "move", "head")
+PLACE_OPENERS = ("stop", "park", "wait")
+NOUN_PHRASE_OPENERS = ("go to", "drive to", "head to", "move to")  # for a bare "the space behind the {obj}"
+
+
+def _recombine(template: str) -> set[str]:
+    first, _, rest = template.partition(" ")
+    out: set[str] = set()
+    if first in MOTION_OPENERS + PLACE_OPENERS and rest:
+        goes_to = rest.startswith(("to the {", "to its", "up to", "onto")) or rest == "to the end of the {path}"
+        out |= {f"{o} {rest}" for o in (MOTION_OPENERS if goes_to else MOTION_OPENERS + PLACE_OPENERS)}
+        out.add(f"please {template}")
+    elif first == "the":
+        out |= {f"{o} {template}" for o in NOUN_PHRASE_OPENERS}
+    if not template.endswith("please"):
+        out.add(f"{template}, please")
+    return out
+
+
+@cache
+def recombined_templates() -> dict[str, tuple[str, ...]]:
+    """family -> new wordings made from its TRAIN templates only, for training-time text augmentation.
+
+    A frozen sentence encoder trained on ~7 wordings per relation ties the goal to the whole template
+    ("park right in front of" but not "park behind"), so held-out wordings fail even when their key word
+    was seen. Swapping the opening verb, adding one to a bare noun phrase and adding "please" vary the
+    words that do not carry the goal. Any result that is a template of either split is dropped: the
+    HELDOUT phrasings stay unseen.
+    """
+    known = {normalise(t) for _, ts in FAMILIES.values() for t in ts}
+    out = {}
+    for family, templates in TRAIN.items():
+        made: dict[str, str] = {}
+        for t in templates:
+            for v in sorted(_recombine(t)):
+                made.setdefault(normalise(v), v)
+        out[family] = tuple(v for k, v in sorted(made.items()) if k not in known)
+    return out
 
 
 # ---- parse ---------------------------------------------------------------------------------------
@@ -320,5 +374,5 @@ def all_templates(split: Split | None = None) -> list[tuple[str, str]]:
 
 __all__ = [
     "FAMILIES", "HELDOUT", "PATH_WORDS", "TRAIN", "all_templates", "family_of", "match", "normalise", "parse",
-    "phrase", "plural_words", "pluralise", "singular_words", "split_of",
+    "phrase", "plural_words", "pluralise", "recombined_templates", "rephrase", "singular_words", "split_of",
 ]

@@ -229,11 +229,14 @@ class Navigator:
         ahead = path[int(np.argmin(d)):, :2]
         return polyline_is_free(self._planner_grid(), ahead[:: max(1, len(ahead) // 200)])
 
-    def _refined(self, cand: GoalCandidate) -> GoalCandidate | None:
+    def _refined(self, cand: GoalCandidate, blocked: bool = False) -> GoalCandidate | None:
         """The same peak's goal re-placed on the current map, if it moved by more than 0.1 m.
 
         Why: a far heatmap's edge pixels land metres apart on the ground, so a goal placed from afar can
         sit on the region's rim; the views taken on the way are closer and weigh more in the fused layer.
+        Unless the old goal is `blocked`, the new one must be in straight, free reach of it: a goal on the
+        far side of the object is another approach, not a correction (an "at the cone" goal swung
+        round the cone three times and the robot clipped it).
         """
         sep = self.config.min_separation_m
         same = [c for c in self.candidates()
@@ -243,6 +246,11 @@ class Navigator:
         new = same[0]
         if math.hypot(new.x - cand.x, new.y - cand.y) <= 0.1 or not self.reachable(new):
             return None
+        if not blocked:
+            from planners.traversal import polyline_is_free
+
+            if not polyline_is_free(self._planner_grid(), np.array([[cand.x, cand.y], [new.x, new.y]])):
+                return None
         return replace(new, rank=cand.rank)  # the same candidate, re-placed: it keeps its rank
 
     def _drive(self, cand: GoalCandidate, path: np.ndarray) -> GoalCandidate:
@@ -270,7 +278,7 @@ class Navigator:
                 near = math.hypot(cand.x - pose.x, cand.y - pose.y) <= cfg.refine_within_m
                 if (blocked and moves < 2 * cfg.max_refinements) or (near and refinements < cfg.max_refinements):
                     # A goal the new map puts on an obstacle is re-placed by the same peak before giving up.
-                    new = self._refined(cand)
+                    new = self._refined(cand, blocked=blocked)
                     res = self._plan(new) if new is not None else None
                     if res is not None and res.success:
                         refinements += 0 if blocked else 1

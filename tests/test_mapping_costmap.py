@@ -89,6 +89,16 @@ def test_inflation_follows_the_nav2_formula_exactly():
     assert cm.obstacle_distance(cm.cell_to_world(centre + (0, 8))) == pytest.approx(0.4, abs=1e-6)
 
 
+def test_the_robots_own_disc_clears_only_its_footprint():
+    """A trunk 5 cm beside the body, out of view, stays on the map: a 0.3 m clearing disc erased it and
+    the oracle drove into a tree."""
+    cm = CostMap((-2.0, -4.0), (10.0, 8.0))
+    cm.set_occupancy(np.array([cm.world_to_cell((0.0, 0.26))]), CELL_OCCUPIED)
+    cm.update(make_frame(Pose2D(0.0, 0.0, 0.0), boxes=[]))
+    assert _state(cm, 0.0, 0.26) == CELL_OCCUPIED and _state(cm, 0.0, 0.1) == CELL_FREE
+    assert CostmapConfig().footprint_clear_radius == CostmapConfig().inscribed_radius
+
+
 def test_footprint_padding_widens_the_inscribed_disc_and_shifts_the_decay():
     cfg = CostmapConfig(inscribed_radius=0.2, footprint_padding=0.05, inflation_radius=0.6, cost_scaling_factor=4.0)
     # r = 0.25: 0.22 m is now inscribed (a lethal cell's surface may be up to half a cell nearer)

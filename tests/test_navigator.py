@@ -85,6 +85,25 @@ def test_fallback_when_the_best_region_is_fenced_off():
     assert world.object("rug_open").footprint().buffer(0.25).contains(Point(x, y)), (x, y)
 
 
+def test_goal_refinement_does_not_swing_round_the_object():
+    """'at the cone' past a fenced-off cone: refinements on the way may correct the goal but never move
+    it to the far side of the cone (three such swings made the robot clip it)."""
+    import re
+
+    world = load_world("fenced_cones")
+    with SimEnv(world) as env:
+        env.reset()
+        start = env.pose
+        oracle = make_grounder("oracle", world=world, start=start, frame_source=env.observe)
+        result = Navigator(env, oracle, NavConfig(max_time_s=90.0)).run("go up to the traffic cone")
+    assert result.outcome == REACHED and result.collisions == 0, result.reason
+    region = evaluate(parse("go up to the traffic cone"), world, start)
+    _, x, y, _ = result.trajectory[-1]
+    assert region.contains(x, y) and np.hypot(x - 8.5, y - 3.6) < 1.0  # the free cone
+    moves = [float(m) for e in result.events for m in re.findall(r"refined to .*?, ([0-9.]+) m from the last", e)]
+    assert all(m < 0.6 for m in moves), result.events
+
+
 def test_recording_holds_the_entities(tmp_path):
     from rerun.chunk import RrdReader
 

@@ -157,6 +157,12 @@ def test_oracle_grounder_heatmap_is_the_mask():
     assert small.values.shape == (60, 80) and small.values.max() == 1.0
     fixed = OracleGrounder(WORLD, ORIGIN, lambda: frame, spec=GoalSpec(relation="at", objects=["sweeper_2"]))
     assert fixed.predict(frame.rgb, "whatever the words").values[frame.seg == 2].min() == 1.0
+    # A short fall-off: heat 4 px outside the mask is below 0.1 (a 6 px tail leaked 0.8 across depth edges).
+    import cv2
+
+    d = cv2.distanceTransform((~mask).astype(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
+    ring = (d >= 4) & (d < 5)
+    assert ring.any() and hm.values[ring].max() < 0.1
 
 
 def test_real_pybullet_frame():

@@ -15,7 +15,8 @@ Obstacle layer (per cell: unknown / free / lethal), Nav2's obstacle-layer rules 
   behind an object becomes "free"; here those stay as they were (unknown or lethal).
   Rays are binned by azimuth (all rays of a bin share one ground track from the camera), their
   intervals merged per bin and each merged interval traced once: a 224x224 frame in a few ms.
-  The robot's own disc (`footprint_clear_radius`, covering the blind ring under the camera) is free.
+  The robot's own disc (`footprint_clear_radius`, its footprint only: a real obstacle can stand just beside
+  it, out of view) is free; the blind ring under the camera stays as it was.
 
 Inflation, exactly Nav2's: lethal 254 at obstacle cells, 253 within r = `inscribed_radius` +
 `footprint_padding`, beyond it `floor(252 * exp(-cost_scaling_factor * (d - r)))` up to `inflation_radius`, 0 beyond;
@@ -72,7 +73,7 @@ class CostmapConfig:
     obstacle_max_height: float = 1.8  # m; higher hits cannot touch the base
     max_range: float = 6.0  # m in xy from the camera, for marking and clearing
     clearing_max_height: float = 0.5  # m; a ray clears only where it passes below this height
-    footprint_clear_radius: float = 0.3  # m; the robot's own disc (plus the blind ring under the camera) is free
+    footprint_clear_radius: float = ROBOT_RADIUS  # m; the robot's own disc is free (wider erased a trunk beside it)
     ray_stride: int = 2  # obstacle layer uses every ray_stride-th pixel row and column
     affordance_stride: int = 2  # affordance layer likewise
     affordance_max_range: float = 30.0  # m; farther heatmap pixels are not splatted

@@ -24,9 +24,16 @@ from mapnav.tasks.regions import Region, evaluate
 from mapnav.tasks.spec import GoalSpec
 
 
+ORACLE_SIGMA = 1.5  # pixels of fall-off outside the region mask
+
+
 @register_grounder("oracle")
 class OracleGrounder:
-    """Heatmap = mask_heatmap(region_mask(region of the spec, latest frame)); all zeros = refusal.
+    """Heatmap = mask_heatmap(region_mask(region of the spec, latest frame), ORACLE_SIGMA); all zeros = refusal.
+
+    The fall-off is 1.5 px, not the training targets' 6: a wider tail leaks across depth edges (a shelf
+    top seen over a partition paints the floor in front of the partition at 0.5), and the oracle is
+    there to take grounding error out of the measurement.
 
     `spec` fixes the goal (episodes know it); without it the instruction is parsed with the task
     templates (`mapnav.tasks.phrasings.parse`). `frame_source()` returns the Frame the rgb came from.
@@ -68,4 +75,4 @@ class OracleGrounder:
             import cv2
 
             mask = cv2.resize(mask.astype(np.uint8), (w, h), interpolation=cv2.INTER_NEAREST).astype(bool)
-        return Heatmap(mask_heatmap(mask))
+        return Heatmap(mask_heatmap(mask, ORACLE_SIGMA))

@@ -72,8 +72,8 @@ def test_rewordings_share_a_spec_and_swap_deterministically():
 
     texts = ["go in front of the chair", "stop in front of the seat", "the red cube", "go to the chair"]
     extra, variants = rewordings(texts, per_spec=6, seed=0)
-    assert (extra, [v.tolist() for v in variants]) == (lambda e, v: (e, [x.tolist() for x in v]))(
-        *rewordings(texts, per_spec=6, seed=0))
+    again, variants_again = rewordings(texts, per_spec=6, seed=0)
+    assert extra == again and all(np.array_equal(a, b) for a, b in zip(variants, variants_again))
     table = texts + extra
     assert variants[0].tolist() == variants[1].tolist()  # one spec, one set of rewordings
     assert len(variants[2]) == 0  # no template words "the red cube"

@@ -8,7 +8,7 @@ benchmark data), and its target is made by the synthesis path that fits the labe
   (the region's visible pixels, `region_mask`);
 - object references (at, nearest, farthest) -> box of the object's segmentation mask (several visible
   instances of "the chair" -> the mask of all of them: any is right);
-- path following (along) -> points on the path ahead, in the image;
+- path following (along) -> the target point on the path ahead (one 4 px Gaussian), in the image;
 - instructions naming something absent (an absent noun, or a category not in view) -> an empty
   heatmap, so a low peak means "not here".
 The frame is the "start view" of every instruction made for it (egocentric relations).
@@ -130,7 +130,7 @@ def _absent_spec(rng: np.random.Generator, world, visible_cats: set[str]):
 
 
 def _path_points(region, world, frame) -> np.ndarray | None:
-    """Points label for `along`: the target point and the path centreline leading to it, in pixels."""
+    """Points label for `along`: the target point on the path centreline, in pixels ([1, 2]; None if unseen)."""
     from shapely.geometry import Point
 
     if region.target_xy is None or not region.objects:

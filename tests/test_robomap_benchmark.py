@@ -15,6 +15,7 @@ import pytest
 import torch
 from torch import nn
 
+from mapnav.errors import MapnavError
 from mapnav.grounding import Heatmap
 from mapnav.robomap import benchmark as bm
 from mapnav.robomap.backbone import BackboneConfig
@@ -125,6 +126,33 @@ def test_max_samples_takes_an_even_subset(tiny_data):
     m = bm.evaluate_grounding(RedGrounder(), tiny_data, threshold=0.5, max_samples=3)
     assert m["samples"] == 3  # indices 0, 3, 6: near hit, absent refused, box hit
     assert m["overall"]["n"] == 2 and m["overall"]["peak_in_region"] == 1.0 and m["absent"]["refusal_acc"] == 1.0
+
+
+class RecordingGrounder(RedGrounder):
+    def __init__(self) -> None:
+        self.heard: list[str] = []
+
+    def predict(self, rgb: np.ndarray, instruction: str) -> Heatmap:
+        self.heard.append(instruction)
+        return super().predict(rgb, instruction)
+
+
+def test_train_wording_rewords_every_parsable_instruction_with_a_train_template(tmp_path):
+    from mapnav.tasks.phrasings import parse, split_of
+
+    held = ["position yourself before the chair", "the near side of the bench", "stop just behind the table"]
+    assert all(split_of(t) == "heldout" for t in held)
+    samples = [Sample(i % 3, t, "in_front_of", KIND_MASK, A, mask=A) for i, t in enumerate(held + ["a unicorn"])]
+    write_shard(tmp_path, 0, _frames(), samples, split="val")
+    g = RecordingGrounder()
+    m = bm.evaluate_grounding(g, tmp_path, threshold=0.5, wording="train")
+    assert m["wording"] == "train" and len(g.heard) == 4
+    for original, heard in zip(held, g.heard):
+        assert split_of(heard) == "train" and parse(heard) == parse(original), (original, heard)
+    assert g.heard[3] == "a unicorn"  # no template words it: scored as it is
+    assert bm.train_wordings(held) == bm.train_wordings(held)  # deterministic
+    with pytest.raises(MapnavError, match="unknown wording"):
+        bm.evaluate_grounding(g, tmp_path, wording="poetic")
 
 
 def _save_tiny(path: Path, meta: dict) -> Path:

@@ -1,6 +1,7 @@
 """`mapnav bench`: benchmarks. `mapnav bench grounding` scores RoboMAP on the held-out grounding set.
 
   mapnav bench grounding [--data DIR] [--weights FILE] [--ablation RUNS_DIR] [--json] [--max-samples N]
+                         [--wording train]
 
 Without --data the held-out set (unseen world seeds x unseen phrasings, the settings of
 data/grounding-bench) is generated once into $MAPNAV_CACHE or ~/.cache/mapnav/bench-grounding-v1.
@@ -184,6 +185,8 @@ def grounding_cmd(
     max_samples: int = typer.Option(None, "--max-samples", min=1, help="score an evenly spaced subset"),
     split: str = typer.Option("val", help="the manifest split to score"),
     repeats: int = typer.Option(20, min=1, help="timing repeats (median)"),
+    wording: str = typer.Option("as_is", help="as_is, or train: re-word every instruction with a TRAIN "
+                                "template of its spec (what held-out wording costs)"),
 ) -> None:
     """Peak-in-region, heatmap mass and refusal accuracy per relation, ablation rows, and timing."""
     import contextlib
@@ -220,11 +223,12 @@ def grounding_cmd(
         model, doc = load_model(weights_path)
         threshold, source = bm.refuse_threshold(doc)
         metrics = bm.evaluate_grounding(model, data, split=split, threshold=threshold, max_samples=max_samples,
-                                        text_encoder=encoder, progress=True)
+                                        text_encoder=encoder, progress=True, wording=wording)
         metrics["threshold_source"] = source
         tm = bm.timing(model, repeats=repeats)
         result.update({"weights": str(weights_path), "metrics": metrics, "timing": tm})
-        console.print(_relation_table(metrics, f"RoboMAP grounding: {weights_path.name} on {data} ({split})"))
+        words = "" if wording == "as_is" else f", {wording} wording"
+        console.print(_relation_table(metrics, f"RoboMAP grounding: {weights_path.name} on {data} ({split}{words})"))
         console.print(f"refusal threshold {threshold:.2f} ({source}); accuracy (present peak hits + absent "
                       f"refusals) {_pct(metrics['accuracy'])} % of {metrics['samples']} samples")
         console.print(_timing_table(tm))

@@ -72,6 +72,24 @@ def _model_and_text(model_or_grounder, text_encoder):
     raise MapnavError(f"cannot evaluate a {type(model_or_grounder).__name__}: pass a RoboMapModel or a Grounder")
 
 
+WORDINGS = ("as_is", "train")
+
+
+def train_wordings(texts: list[str], seed: int = 0) -> list[str]:
+    """Each text re-worded with a TRAIN template of the same goal spec (a text no template words stays).
+
+    Scoring held-out worlds with `wording="train"` beside the held-out wording splits the benchmark's
+    gap into what new wording costs and what new worlds cost.
+    """
+    from mapnav.tasks.phrasings import parse, phrase
+
+    out = []
+    for k, text in enumerate(texts):
+        spec = parse(text)
+        out.append(text if spec is None else phrase(spec, np.random.default_rng([seed, k]), "train"))
+    return out
+
+
 def _select(n: int, max_samples: int | None) -> np.ndarray:
     """Evenly spaced sample indices (all of them when max_samples is None): covers every shard."""
     if max_samples is None or max_samples >= n:
@@ -110,12 +128,13 @@ def _summarise(rows: dict[str, list[list[float]]], threshold: float) -> dict[str
 
 def evaluate_grounding(model_or_grounder, data_dir: str | Path, split: str = "val", threshold: float | None = None,
                        max_samples: int | None = None, text_encoder=None, batch_size: int = BATCH,
-                       progress: bool = False) -> dict[str, Any]:
+                       progress: bool = False, wording: str = "as_is") -> dict[str, Any]:
     """Score a RoboMapModel (batched, one text embedding per distinct text) or any Grounder on a shard set.
 
     `model_or_grounder`: a RoboMapModel (needs `text_encoder`, else MiniLM is loaded), a RobomapGrounder
     (its model and encoder are used, batched), or any object with `predict(rgb, text) -> Heatmap` (per
     sample, e.g. the point grounder). `threshold` None: the checkpoint's refuse_threshold, else 0.5.
+    `wording` "train": every instruction re-worded with a TRAIN template of its spec (`train_wordings`).
     Returns the dict described in the module docstring, plus `threshold_source` and `seconds`.
     """
     import torch
@@ -129,7 +148,10 @@ def evaluate_grounding(model_or_grounder, data_dir: str | Path, split: str = "va
         source = "given"
     if not 0.0 <= float(threshold) <= 1.0:
         raise MapnavError(f"the refusal threshold must be in [0, 1], got {threshold}")
+    if wording not in WORDINGS:
+        raise MapnavError(f"unknown wording {wording!r}; valid: {', '.join(WORDINGS)}")
     ds = GroundingDataset(Path(data_dir), split)
+    texts_of = dict(zip(ds.texts, train_wordings(ds.texts) if wording == "train" else ds.texts))
     chosen = _select(len(ds), max_samples)
     t0 = time.perf_counter()
     emb = None
@@ -139,7 +161,7 @@ def evaluate_grounding(model_or_grounder, data_dir: str | Path, split: str = "va
 
             encoder = TextEncoder()
         used = sorted({int(ds.text_ids[i]) for i in chosen})
-        vecs = encoder.encode([ds.texts[t] for t in used], tokens=model.text_tokens)  # once per distinct text
+        vecs = encoder.encode([texts_of[ds.texts[t]] for t in used], tokens=model.text_tokens)  # once per text
         emb = {t: torch.from_numpy(vecs[k]) for k, t in enumerate(used)}
         model.eval()
     prev_threads = torch.get_num_threads()
@@ -158,7 +180,7 @@ def evaluate_grounding(model_or_grounder, data_dir: str | Path, split: str = "va
                 js = local[b0: b0 + batch_size]
                 rgb = d["rgb"][d["frame_index"][js]]  # uint8 [B, 224, 224, 3]
                 evals = np.stack([unpack_mask(d["eval_bits"][j]) for j in js])  # bool [B, 224, 224]
-                texts = [str(t) for t in d["text"][js]]
+                texts = [texts_of[str(t)] for t in d["text"][js]]
                 if model is not None:
                     with torch.inference_mode():
                         img = torch.from_numpy(np.ascontiguousarray(rgb.transpose(0, 3, 1, 2)))  # [B, 3, 224, 224]
@@ -176,7 +198,7 @@ def evaluate_grounding(model_or_grounder, data_dir: str | Path, split: str = "va
         if bar is not None:
             bar[0].stop()
     out = _summarise(rows, float(threshold))
-    out.update({"threshold_source": source, "split": split, "data": str(data_dir),
+    out.update({"threshold_source": source, "split": split, "data": str(data_dir), "wording": wording,
                 "seconds": round(time.perf_counter() - t0, 2)})
     return out
 

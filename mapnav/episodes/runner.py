@@ -32,6 +32,13 @@ class _FirstHeatmap:
         self.name = getattr(inner, "name", type(inner).__name__)
         self.first: np.ndarray | None = None
 
+    def __getattr__(self, name: str):
+        # Everything else (the calibrated `refuse_threshold`, `prepare`) is the inner grounder's: an
+        # evaluation must decide exactly as `mapnav goto` does with the same grounder.
+        if name == "inner":
+            raise AttributeError(name)
+        return getattr(self.inner, name)
+
     def predict(self, rgb, instruction):
         heat = self.inner.predict(rgb, instruction)
         if self.first is None:

@@ -167,9 +167,10 @@ def select_goals(
     return out
 
 
-Action = Literal["accept", "look_around", "refuse"]
+Action = Literal["accept", "look_around", "look_closer", "refuse"]
 ACCEPT: Action = "accept"
 LOOK_AROUND: Action = "look_around"
+LOOK_CLOSER: Action = "look_closer"
 REFUSE: Action = "refuse"
 
 
@@ -188,27 +189,41 @@ class Decision:
 
 @dataclass(frozen=True)
 class RefusalPolicy:
-    """Accept when the best candidate scores >= threshold; otherwise look around once, then refuse.
+    """Accept when the best candidate scores >= threshold; otherwise look around once, then (if
+    `closer_look_ratio` > 0 and the best is at least that fraction of the threshold) take a closer look
+    at it once, then refuse.
 
     look_around_views: views in the full turn, the current one included (so views - 1 rotations).
+    Why a closer look: a learned grounder is least sure of what it sees from afar (a small object, a
+    region at a glancing angle); driving towards its best guess and grounding again tells a far true
+    target (confidence rises) from a false one (it does not), where a lower threshold would only trade
+    false refusals for false acceptances.
     """
 
     threshold: float = 0.35
     look_around_views: int = 6
+    closer_look_ratio: float = 0.0
 
     def __post_init__(self) -> None:
         if not 0.0 <= self.threshold <= 1.0:
             raise MapnavError(f"refusal threshold must be in [0, 1], got {self.threshold}")
         if self.look_around_views < 0:
             raise MapnavError(f"look_around_views must be >= 0, got {self.look_around_views}")
+        if not 0.0 <= self.closer_look_ratio <= 1.0:
+            raise MapnavError(f"closer_look_ratio must be in [0, 1], got {self.closer_look_ratio}")
 
-    def decide(self, best_score: float | None, looked_around: bool) -> Decision:
+    def decide(self, best_score: float | None, looked_around: bool, looked_closer: bool = False) -> Decision:
         score = 0.0 if best_score is None else float(best_score)
         if score >= self.threshold:
             return Decision(ACCEPT, score)
         if not looked_around and self.look_around_views > 1:
             return Decision(LOOK_AROUND, score)
+        if (not looked_closer and best_score is not None and self.closer_look_ratio > 0
+                and score >= self.closer_look_ratio * self.threshold):
+            return Decision(LOOK_CLOSER, score)
         where = f"after looking around ({self.look_around_views} views)" if looked_around else "in view"
+        if looked_closer:
+            where += " and a closer look"
         if best_score is None:
             reason = f"nothing {where} matches the instruction"
         else:

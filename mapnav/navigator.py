@@ -6,8 +6,11 @@ fails, and returns an `EpisodeResult`. The loop is closed: while driving it re-o
 makes the current path invalid, and changes target (recorded) when the current goal becomes
 occupied. Multi-peak fallback: when the best candidate cannot be planned to or reached (planner
 failure, stuck after recoveries, goal became occupied), the next candidate is tried; every fallback is
-recorded with its reason. Refusal: when the best candidate scores below the policy threshold, the
-robot first looks around in place (fusing each view) and refuses only if it stays below.
+recorded with its reason; so is leaving a goal whose peak faded on closer views while another peak
+still clears the threshold. Refusal: when the best candidate scores below the policy threshold, the
+robot first looks around in place (fusing each view); if the best is still below, but at least
+`closer_look_ratio` of the threshold, it drives towards it and grounds again (a closer look), and
+refuses only if no view clears the threshold.
 
 Nothing here reads privileged simulator state to decide: the robot pose (localisation is out of
 scope), the camera frame and the grounder's heatmap are its only inputs.
@@ -26,7 +29,7 @@ from mapnav.control.checkers import GoalChecker, ProgressChecker
 from mapnav.control.follower import FollowerConfig, RegulatedPurePursuit
 from mapnav.control.recoveries import default_recoveries
 from mapnav.geometry import wrap_angle
-from mapnav.goals import ACCEPT, LOOK_AROUND, GoalCandidate, RefusalPolicy, select_goals
+from mapnav.goals import ACCEPT, LOOK_AROUND, LOOK_CLOSER, GoalCandidate, RefusalPolicy, select_goals
 from mapnav.grounding import Grounder, Heatmap
 from mapnav.mapping.costmap import INSCRIBED, NO_INFORMATION, CostMap, CostmapConfig
 
@@ -46,10 +49,13 @@ class NavConfig:
     min_separation_m: float = 1.0  # NMS between candidate peaks
     refusal_threshold: float | None = None  # None: the grounder's own (`refuse_threshold`), else 0.35
     look_around_views: int = 6
+    closer_look_ratio: float = 0.5  # below threshold after looking around, but >= this x it: drive closer first
+    closer_look_m: float = 1.5  # ... until a view clears the threshold or the goal is this near
     goal_tolerance_m: float = 0.15
     refine_within_m: float = 2.5  # re-place the goal from the fused map when this close to it (closer views)
     max_refinements: int = 3  # per candidate (and twice as many re-placements of a goal the map blocked)
     max_fallbacks: int = 10
+    fade_ratio: float = 0.6  # leave a goal whose fused score fell below threshold and this x its own (0: never)
     max_recoveries: int = 3  # per candidate, before falling back
     seed: int = 0
     max_wall_s: float | None = 900.0  # wall-clock guard on top of max_time_s (None: off); a hung run fails
@@ -70,6 +76,7 @@ class EpisodeResult:
     wall_s: float = 0.0
     sim_time_s: float = 0.0
     looked_around: bool = False
+    looked_closer: bool = False
     candidates: list[dict] = field(default_factory=list)  # at the first decision
     trajectory: list[tuple[float, float, float, float]] = field(default_factory=list, repr=False)  # (t, x, y, yaw)
     first_peak_uv: tuple[int, int] | None = None  # the first heatmap's peak pixel (grounding_hit)
@@ -113,7 +120,7 @@ class Navigator:
         if threshold is None:
             threshold = float(getattr(grounder, "refuse_threshold", DEFAULT_REFUSAL_THRESHOLD))
         self.refusal_threshold = threshold
-        self.policy = RefusalPolicy(threshold, self.config.look_around_views)
+        self.policy = RefusalPolicy(threshold, self.config.look_around_views, self.config.closer_look_ratio)
         self.follower = RegulatedPurePursuit(MAX_V, MAX_OMEGA, FollowerConfig())
         self.goal_checker = GoalChecker(self.config.goal_tolerance_m)
         self._instruction = ""
@@ -253,10 +260,43 @@ class Navigator:
                 return None
         return replace(new, rank=cand.rank)  # the same candidate, re-placed: it keeps its rank
 
-    def _drive(self, cand: GoalCandidate, path: np.ndarray) -> GoalCandidate:
+    def _faded(self, cand: GoalCandidate, support: float,
+               exclude: list[tuple[float, float]]) -> tuple[str | None, float]:
+        """(why to leave `cand` for another peak, or None; its peak's fused score now).
+
+        Why: the first view sees most regions from afar, where a heatmap's false peak is as hot as a
+        true one; the views taken on the way are closer and weigh more in the fused layer, so a false
+        peak cools as the robot nears it. A goal is left when its peak's fused score has fallen below the
+        refusal threshold and below `fade_ratio` x `support` (the best score it had), and another peak
+        (not given up before) still clears the threshold. With no such peak the robot goes on. The score
+        now is the fused layer's best within half the peak separation of the old peak: a peak that only
+        drifted within its region has not faded.
+        """
+        ratio = self.config.fade_ratio
+        sep = self.config.min_separation_m
+        cm = self.costmap
+        i, j = cm.world_to_cell(cand.peak_xy)
+        r = max(1, int(round(0.5 * sep / cm.resolution)))
+        win = cm.affordance[max(i - r, 0):i + r + 1, max(j - r, 0):j + r + 1]
+        now = float(win.max()) if win.size else 0.0
+        if ratio <= 0 or now >= self.refusal_threshold or now >= ratio * support:
+            return None, now
+        others = [c for c in self.candidates(exclude=exclude)
+                  if math.hypot(c.peak_xy[0] - cand.peak_xy[0], c.peak_xy[1] - cand.peak_xy[1]) >= sep
+                  and c.score >= self.refusal_threshold]
+        if not others:
+            return None, now
+        best = others[0]
+        return (f"its peak faded from {support:.2f} to {now:.2f} on closer views, while the peak at "
+                f"({best.peak_xy[0]:.2f}, {best.peak_xy[1]:.2f}) scores {best.score:.2f}"), now
+
+    def _drive(self, cand: GoalCandidate, path: np.ndarray, exclude: list[tuple[float, float]] = (),
+               until=None) -> GoalCandidate:
         """Follow `path` to `cand`; returns the goal reached (`cand`, or its refinement on a closer map);
-        raises _Fallback to give the candidate up."""
+        raises _Fallback to give the candidate up. `exclude`: peaks given up before (not fallen back to).
+        `until(heat, cand)`: checked after each new view; True stops the drive there (returns `cand`)."""
         cfg = self.config
+        support = cand.score
         refinements = moves = 0
         progress = ProgressChecker(required_movement=0.1, time_allowance=5.0)
         recoveries = default_recoveries(self.max_v, self.max_omega)
@@ -270,9 +310,20 @@ class Navigator:
                 raise RuntimeError("the robot tipped over")
             if self.goal_checker.is_reached(pose, (cand.x, cand.y)):
                 self._step(0.0, 0.0)
+                self.observe_and_ground()  # the closest view of the goal decides whether it still holds
+                faded, _ = self._faded(cand, support, exclude)
+                if faded is not None:
+                    raise _Fallback(f"at the goal, {faded}")
                 return cand
             if self.env.time - self._last_ground_t >= cfg.reground_every_s:
-                self.observe_and_ground()
+                heat = self.observe_and_ground()
+                if until is not None and until(heat, cand):
+                    self._step(0.0, 0.0)
+                    return cand
+                faded, now = self._faded(cand, support, exclude)
+                if faded is not None:
+                    raise _Fallback(faded)
+                support = max(support, now)
                 goal_cost = self.costmap.cost_at((cand.x, cand.y))
                 blocked = INSCRIBED <= goal_cost < NO_INFORMATION
                 near = math.hypot(cand.x - pose.x, cand.y - pose.y) <= cfg.refine_within_m
@@ -321,6 +372,38 @@ class Navigator:
                 continue
             v, w = self.follower.compute_command(pose, path, self.costmap.obstacle_distance((pose.x, pose.y)))
             self._step(v, w)
+
+    def _look_closer(self, cands: list[GoalCandidate], best: float) -> float:
+        """Drive towards the best plannable candidate until a view's confidence clears the threshold or
+        the goal is `closer_look_m` away; returns the best view confidence seen on the way."""
+        seen = 0.0
+
+        def enough(heat: Heatmap, cand: GoalCandidate) -> bool:
+            nonlocal seen
+            seen = max(seen, heat.confidence)
+            near = math.hypot(cand.x - self.env.pose.x, cand.y - self.env.pose.y) <= self.config.closer_look_m
+            return seen >= self.refusal_threshold or near
+
+        for cand in cands[:3]:
+            if not self.reachable(cand):
+                continue
+            res = self._plan(cand)
+            if not res.success:
+                continue
+            self._event(f"best match {best:.2f} < {self.refusal_threshold:.2f} after looking around: "
+                        f"a closer look at ({cand.x:.2f}, {cand.y:.2f})")
+            if self.recorder is not None:
+                self.recorder.log_path(res.path)
+            try:
+                self._drive(cand, res.path, until=enough)
+            except _Fallback as fb:
+                self._event(f"the closer look at ({cand.x:.2f}, {cand.y:.2f}) stopped: {fb}", "WARN")
+            if seen < self.refusal_threshold:
+                self._turn_to(math.atan2(cand.peak_xy[1] - self.env.pose.y, cand.peak_xy[0] - self.env.pose.x))
+                seen = max(seen, self.observe_and_ground().confidence)
+            self._event(f"closer look: best view confidence {seen:.2f}")
+            break
+        return seen
 
     # ---- the episode ---------------------------------------------------------------------------
 
@@ -374,6 +457,12 @@ class Navigator:
             cands = self.candidates()
             best = views_peak if cands else None
             decision = self.policy.decide(best, looked_around=True)
+        if decision.action == LOOK_CLOSER:
+            r.looked_closer = True
+            views_peak = max(views_peak, self._look_closer(cands, decision.best_score))
+            cands = self.candidates()
+            best = views_peak if cands else None
+            decision = self.policy.decide(best, looked_around=True, looked_closer=True)
         r.confidence = round(float(decision.best_score), 4)
         r.candidates = [{"rank": c.rank, "x": round(c.x, 3), "y": round(c.y, 3), "score": round(c.score, 4)}
                         for c in cands]
@@ -415,7 +504,7 @@ class Navigator:
                             f"({cand.x:.2f}, {cand.y:.2f}) score {cand.score:.2f} in {res.planning_ms:.0f} ms")
                 if self.recorder is not None:
                     self.recorder.log_path(res.path)
-                cand = self._drive(cand, res.path)
+                cand = self._drive(cand, res.path, exclude=failed)
                 r.goal_xy = (round(cand.x, 3), round(cand.y, 3))
                 r.outcome = REACHED
                 r.reason = f"reached candidate #{cand.rank} (score {cand.score:.2f}) within {cfg.goal_tolerance_m} m"

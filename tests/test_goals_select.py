@@ -5,7 +5,7 @@ import pytest
 
 from mapnav.errors import MapnavError
 from mapnav.geometry import Pose2D
-from mapnav.goals import ACCEPT, LOOK_AROUND, REFUSE, RefusalPolicy, select_goals
+from mapnav.goals import ACCEPT, LOOK_AROUND, LOOK_CLOSER, REFUSE, RefusalPolicy, select_goals
 from mapnav.mapping import CostMap
 from mapnav.mapping.costmap import CELL_FREE, CELL_OCCUPIED, INSCRIBED
 from test_mapping_frames import make_frame
@@ -92,6 +92,20 @@ def test_refusal_policy_sequence():
     d = p.decide(None, looked_around=True)
     assert d.action == REFUSE and "nothing" in d.refusal.reason
     assert RefusalPolicy(0.4, look_around_views=0).decide(0.1, looked_around=False).action == REFUSE
+
+
+def test_refusal_policy_closer_look_comes_after_looking_around():
+    p = RefusalPolicy(threshold=0.4, look_around_views=6, closer_look_ratio=0.5)
+    assert p.decide(0.25, looked_around=False).action == LOOK_AROUND
+    assert p.decide(0.25, looked_around=True).action == LOOK_CLOSER  # 0.25 >= 0.5 * 0.4
+    assert p.decide(0.15, looked_around=True).action == REFUSE  # too weak to be worth the drive
+    assert p.decide(None, looked_around=True).action == REFUSE
+    d = p.decide(0.25, looked_around=True, looked_closer=True)
+    assert d.action == REFUSE and "closer look" in d.refusal.reason
+    assert p.decide(0.45, looked_around=True, looked_closer=True).action == ACCEPT
+    assert RefusalPolicy(0.4, 6).decide(0.25, looked_around=True).action == REFUSE  # off by default
+    with pytest.raises(MapnavError):
+        RefusalPolicy(0.4, 6, closer_look_ratio=1.5)
 
 
 def test_look_around_yaws_cover_the_circle():

@@ -85,6 +85,81 @@ def test_fallback_when_the_best_region_is_fenced_off():
     assert world.object("rug_open").footprint().buffer(0.25).contains(Point(x, y)), (x, y)
 
 
+class _FalsePeakFromAfar:
+    """Test grounder: the oracle's heatmap at 0.8, plus a hot (1.0) patch of floor to the front left in
+    the first view only, the way a learned model's false peak is hot from afar and cold up close."""
+
+    name = "oracle-false-peak"
+
+    def __init__(self, oracle) -> None:
+        self.oracle = oracle
+        self.calls = 0
+
+    def predict(self, rgb, instruction):
+        values = self.oracle.predict(rgb, instruction).values * 0.8
+        if self.calls == 0:
+            values[125:140, 5:50] = 1.0
+        self.calls += 1
+        return Heatmap(values)
+
+
+def test_a_goal_whose_peak_fades_on_closer_views_is_left_for_the_next():
+    world = load_world("sweepers")
+    instruction = "free space between the sweepers"
+    result, start = _run(world, instruction, grounder_factory=_FalsePeakFromAfar)
+    region = evaluate(parse(instruction), world, start)
+    assert result.outcome == REACHED and result.collisions == 0, result.reason
+    _, x, y, _ = result.trajectory[-1]
+    assert region.contains(x, y), (x, y, result.events)
+    assert len(result.fallbacks) == 1 and "faded" in result.fallbacks[0]["reason"], result.fallbacks
+    assert not region.contains(*result.fallbacks[0]["goal_xy"])
+    # Without the check the robot commits to the false peak and stops outside the region.
+    stuck, _ = _run(world, instruction, grounder_factory=_FalsePeakFromAfar,
+                    config=NavConfig(max_time_s=60.0, fade_ratio=0.0))
+    assert stuck.outcome == REACHED and stuck.fallbacks == []
+    assert not region.contains(*stuck.trajectory[-1][1:3])
+
+
+class _UnsureFromAfar:
+    """Test grounder: the oracle's heatmap scaled to `far` for the first `views` calls (the start view
+    and the look-around) and to `near` after, the way a learned model is surer up close."""
+
+    name = "oracle-unsure-from-afar"
+
+    def __init__(self, oracle, far: float = 0.25, near: float = 1.0, views: int = 6) -> None:
+        self.oracle, self.far, self.near, self.views = oracle, far, near, views
+        self.calls = 0
+
+    def predict(self, rgb, instruction):
+        scale = self.far if self.calls < self.views else self.near
+        self.calls += 1
+        return Heatmap(self.oracle.predict(rgb, instruction).values * scale)
+
+
+def test_a_far_unsure_match_is_looked_at_closer_before_refusing():
+    world = load_world("sweepers")
+    instruction = "free space between the sweepers"
+    result, start = _run(world, instruction, grounder_factory=_UnsureFromAfar)
+    assert result.looked_around and result.looked_closer
+    assert result.outcome == REACHED and result.collisions == 0, (result.reason, result.events)
+    region = evaluate(parse(instruction), world, start)
+    assert region.contains(*result.trajectory[-1][1:3])
+    assert any("closer look" in e for e in result.events)
+    # Off, the same grounder is refused where it stands.
+    refused, _ = _run(world, instruction, grounder_factory=_UnsureFromAfar,
+                      config=NavConfig(max_time_s=60.0, closer_look_ratio=0.0))
+    assert refused.outcome == REFUSED and not refused.looked_closer and refused.path_length < 0.1
+
+
+def test_a_match_that_stays_unsure_up_close_is_refused_after_the_closer_look():
+    world = load_world("sweepers")
+    result, _ = _run(world, "free space between the sweepers",
+                     grounder_factory=lambda o: _UnsureFromAfar(o, far=0.25, near=0.25))
+    assert result.outcome == REFUSED and result.looked_closer
+    assert "closer look" in result.reason and result.confidence < 0.35
+    assert result.path_length > 0.5 and result.collisions == 0  # it did drive to look
+
+
 def test_goal_refinement_does_not_swing_round_the_object():
     """'at the cone' past a fenced-off cone: refinements on the way may correct the goal but never move
     it to the far side of the cone (three such swings made the robot clip it)."""

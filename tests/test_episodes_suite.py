@@ -97,5 +97,39 @@ def test_shipped_suites_meet_their_contracts():
     assert splits.count("heldout") > len(splits) / 2 and "train" in splits
     fb = load_suite("fallback")
     assert len(fb.episodes) >= 12 and all(e.expect == "reach" for e in fb.episodes)
+    for e in fb.episodes:
+        _assert_the_fenced_instance_is_the_prominent_one(e)
     smoke = load_suite("smoke")
     assert len(smoke.episodes) == 3 and sum(e.expect == "refuse" for e in smoke.episodes) == 1
+
+
+def _assert_the_fenced_instance_is_the_prominent_one(episode) -> None:
+    """The fallback contract, in geometry any grounder sees: of the two instances of the goal's object,
+    the one enclosed by the world's walls is at most 0.6 x as far from the start as the open one,
+    and both lie inside the camera's field of view, so the highest-scoring region is the fenced one."""
+    import math
+
+    from shapely.geometry import LineString, Point
+    from shapely.ops import polygonize, unary_union
+
+    from mapnav.geometry import wrap_angle
+    from mapnav.sim.camera import CameraConfig
+    from mapnav.sim.world import load_world
+
+    world = load_world(episode.world, episode.seed)
+    pens = list(polygonize(unary_union([LineString([w.start, w.end]) for w in world.walls])))
+    instances = world.objects_of(episode.spec.objects[0])
+    fenced = [o for o in instances if any(p.contains(Point(o.xy)) for p in pens)]
+    free = [o for o in instances if o not in fenced]
+    assert len(fenced) == 1 and len(free) == 1, (episode.id, [o.id for o in instances])
+    x, y, yaw = episode.start
+
+    def dist(o) -> float:
+        return math.hypot(o.xy[0] - x, o.xy[1] - y)
+
+    assert dist(fenced[0]) <= 0.6 * dist(free[0]), episode.id
+    half_fov = math.radians(CameraConfig().hfov_deg) / 2
+    for o in (fenced[0], free[0]):
+        bearing = wrap_angle(math.atan2(o.xy[1] - y, o.xy[0] - x) - yaw)
+        assert abs(bearing) < half_fov, (episode.id, o.id, math.degrees(bearing))
+

@@ -1,16 +1,17 @@
-description: 'fallback suite: the nearer, more prominent target is fenced in by low walls the camera sees over; another instance is reachable'
+description: 'fallback suite: the nearer, more prominent target is fenced in by low walls the camera sees over; another instance
+  is reachable'
 max_time: 90
 episodes:
-- id: fenced_sweepers-at-sweeper-0p8-4p8
+- id: fenced_sweepers-at-sweeper-2p3-0p8
   world: fenced_sweepers
   seed: 0
-  start: &id001 [0.8, 4.8, -0.07]
+  start: &id001 [2.3, 0.8, 0.67]
   instruction: go up to the floor sweeper
   goal:
     relation: at
     objects: [sweeper]
   expect: reach
-- id: fenced_sweepers-near-sweeper-0p8-4p8
+- id: fenced_sweepers-near-sweeper-2p3-0p8
   world: fenced_sweepers
   seed: 0
   start: *id001
@@ -19,7 +20,7 @@ episodes:
     relation: near
     objects: [sweeper]
   expect: reach
-- id: fenced_sweepers-in_front_of-sweeper-0p8-4p8
+- id: fenced_sweepers-in_front_of-sweeper-2p3-0p8
   world: fenced_sweepers
   seed: 0
   start: *id001
@@ -28,7 +29,7 @@ episodes:
     relation: in_front_of
     objects: [sweeper]
   expect: reach
-- id: fenced_sweepers-left_of-sweeper-0p8-4p8
+- id: fenced_sweepers-left_of-sweeper-2p3-0p8
   world: fenced_sweepers
   seed: 0
   start: *id001
@@ -37,7 +38,7 @@ episodes:
     relation: left_of
     objects: [sweeper]
   expect: reach
-- id: fenced_sweepers-right_of-sweeper-0p8-4p8
+- id: fenced_sweepers-right_of-sweeper-2p3-0p8
   world: fenced_sweepers
   seed: 0
   start: *id001
@@ -46,16 +47,16 @@ episodes:
     relation: right_of
     objects: [sweeper]
   expect: reach
-- id: fenced_sweepers-at-sweeper-1p2-3p8
+- id: fenced_sweepers-at-sweeper-9p05-0p8
   world: fenced_sweepers
   seed: 0
-  start: &id002 [1.2, 3.8, 0.05]
+  start: &id002 [9.05, 0.8, 2.29]
   instruction: head over to the sweeping machine
   goal:
     relation: at
     objects: [sweeper]
   expect: reach
-- id: fenced_sweepers-near-sweeper-1p2-3p8
+- id: fenced_sweepers-near-sweeper-9p05-0p8
   world: fenced_sweepers
   seed: 0
   start: *id002
@@ -64,7 +65,7 @@ episodes:
     relation: near
     objects: [sweeper]
   expect: reach
-- id: fenced_sweepers-in_front_of-sweeper-1p2-3p8
+- id: fenced_sweepers-in_front_of-sweeper-9p05-0p8
   world: fenced_sweepers
   seed: 0
   start: *id002
@@ -73,16 +74,34 @@ episodes:
     relation: in_front_of
     objects: [sweeper]
   expect: reach
-- id: fenced_rugs-at-rug-1-4p2
+- id: fenced_sweepers-left_of-sweeper-9p05-0p8
+  world: fenced_sweepers
+  seed: 0
+  start: *id002
+  instruction: stop on the left side of the sweeper
+  goal:
+    relation: left_of
+    objects: [sweeper]
+  expect: reach
+- id: fenced_sweepers-right_of-sweeper-9p05-0p8
+  world: fenced_sweepers
+  seed: 0
+  start: *id002
+  instruction: the area to the right of the sweeping machine
+  goal:
+    relation: right_of
+    objects: [sweeper]
+  expect: reach
+- id: fenced_rugs-at-rug-2p55-1p05
   world: fenced_rugs
   seed: 0
-  start: &id003 [1.0, 4.2, -0.15]
+  start: &id003 [2.55, 1.05, 0.79]
   instruction: stop at the carpet
   goal:
     relation: at
     objects: [rug]
   expect: reach
-- id: fenced_rugs-free_space_in-rug-1-4p2
+- id: fenced_rugs-free_space_in-rug-2p55-1p05
   world: fenced_rugs
   seed: 0
   start: *id003
@@ -91,16 +110,16 @@ episodes:
     relation: free_space_in
     objects: [rug]
   expect: reach
-- id: fenced_rugs-at-rug-1p2-3p4
+- id: fenced_rugs-at-rug-7p55-0p8
   world: fenced_rugs
   seed: 0
-  start: &id004 [1.2, 3.4, 0.05]
+  start: &id004 [7.55, 0.8, 2.25]
   instruction: go to the rug
   goal:
     relation: at
     objects: [rug]
   expect: reach
-- id: fenced_rugs-free_space_in-rug-1p2-3p4
+- id: fenced_rugs-free_space_in-rug-7p55-0p8
   world: fenced_rugs
   seed: 0
   start: *id004
@@ -109,16 +128,16 @@ episodes:
     relation: free_space_in
     objects: [rug]
   expect: reach
-- id: fenced_cones-at-cone-0-0
+- id: fenced_cones-at-cone-2p8-m3p7
   world: fenced_cones
   seed: 0
-  start: &id005 [0.0, 0.0, 0.05]
+  start: &id005 [2.8, -3.7, 0.65]
   instruction: go up to the traffic cone
   goal:
     relation: at
     objects: [cone]
   expect: reach
-- id: fenced_cones-near-cone-0-0
+- id: fenced_cones-near-cone-2p8-m3p7
   world: fenced_cones
   seed: 0
   start: *id005
@@ -127,16 +146,16 @@ episodes:
     relation: near
     objects: [cone]
   expect: reach
-- id: fenced_cones-at-cone-0p5-1
+- id: fenced_cones-at-cone-7p3-m5p95
   world: fenced_cones
   seed: 0
-  start: &id006 [0.5, 1.0, -0.1]
+  start: &id006 [7.3, -5.95, 1.68]
   instruction: make your way to the cone
   goal:
     relation: at
     objects: [cone]
   expect: reach
-- id: fenced_cones-near-cone-0p5-1
+- id: fenced_cones-near-cone-7p3-m5p95
   world: fenced_cones
   seed: 0
   start: *id006

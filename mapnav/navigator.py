@@ -277,8 +277,8 @@ class Navigator:
         cm = self.costmap
         i, j = cm.world_to_cell(cand.peak_xy)
         r = max(1, int(round(0.5 * sep / cm.resolution)))
-        win = cm.affordance[max(i - r, 0):i + r + 1, max(j - r, 0):j + r + 1]
-        now = float(win.max()) if win.size else 0.0
+        near = cm.affordance_in((slice(max(i - r, 0), i + r + 1), slice(max(j - r, 0), j + r + 1)))
+        now = float(near.max()) if near.size else 0.0
         if ratio <= 0 or now >= self.refusal_threshold or now >= ratio * support:
             return None, now
         others = [c for c in self.candidates(exclude=exclude)

@@ -139,6 +139,9 @@ def test_affordance_accumulates_and_a_cold_reobservation_lowers_it():
     a3 = cm.affordance
     assert a3[tuple(cm.world_to_cell(right_cell))] == pytest.approx(0.4, abs=1e-5)
     assert a3[tuple(cm.world_to_cell(left_cell))] == pytest.approx(0.8, abs=1e-5)  # untouched
+    i, j = cm.world_to_cell(right_cell)
+    win = (slice(i - 3, i + 4), slice(j - 5, j + 2))
+    np.testing.assert_array_equal(cm.affordance_in(win), a3[win])  # the local query is the same layer
 
 
 def test_one_noisy_frame_does_not_dominate():

@@ -184,10 +184,16 @@ class CostMap:
         """float32 [H, W] in [0, 1]: the fused affordance (0 where never observed)."""
         out = np.zeros(self.shape, dtype=np.float32)
         win = self.observed_window
-        if win is None:
-            return out
-        denom = self.affordance_weight[win] + np.float32(self.config.affordance_prior_weight)
-        np.divide(self._heat_sum[win], denom, out=out[win], where=denom > 0)
+        if win is not None:
+            out[win] = self.affordance_in(win)
+        return out
+
+    def affordance_in(self, window: tuple[slice, slice]) -> np.ndarray:
+        """The fused affordance over `window` of the grid only (no whole-grid array: for local queries)."""
+        heat = self._heat_sum[window]
+        denom = self.affordance_weight[window] + np.float32(self.config.affordance_prior_weight)
+        out = np.zeros(heat.shape, dtype=np.float32)
+        np.divide(heat, denom, out=out, where=denom > 0)
         return out
 
     def planner_grid(self, unknown_cost: int | None = None) -> tuple[np.ndarray, tuple[float, float], float]:

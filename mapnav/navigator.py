@@ -273,17 +273,17 @@ class Navigator:
         drifted within its region has not faded.
         """
         ratio = self.config.fade_ratio
+        if ratio <= 0:
+            return None, 0.0
         sep = self.config.min_separation_m
         cm = self.costmap
         i, j = cm.world_to_cell(cand.peak_xy)
         r = max(1, int(round(0.5 * sep / cm.resolution)))
         near = cm.affordance_in((slice(max(i - r, 0), i + r + 1), slice(max(j - r, 0), j + r + 1)))
         now = float(near.max()) if near.size else 0.0
-        if ratio <= 0 or now >= self.refusal_threshold or now >= ratio * support:
+        if now >= self.refusal_threshold or now >= ratio * support:
             return None, now
-        others = [c for c in self.candidates(exclude=exclude)
-                  if math.hypot(c.peak_xy[0] - cand.peak_xy[0], c.peak_xy[1] - cand.peak_xy[1]) >= sep
-                  and c.score >= self.refusal_threshold]
+        others = [c for c in self.candidates(exclude=[*exclude, cand.peak_xy]) if c.score >= self.refusal_threshold]
         if not others:
             return None, now
         best = others[0]
@@ -310,10 +310,11 @@ class Navigator:
                 raise RuntimeError("the robot tipped over")
             if self.goal_checker.is_reached(pose, (cand.x, cand.y)):
                 self._step(0.0, 0.0)
-                self.observe_and_ground()  # the closest view of the goal decides whether it still holds
-                faded, _ = self._faded(cand, support, exclude)
-                if faded is not None:
-                    raise _Fallback(f"at the goal, {faded}")
+                if cfg.fade_ratio > 0:
+                    self.observe_and_ground()  # the closest view of the goal decides whether it still holds
+                    faded, _ = self._faded(cand, support, exclude)
+                    if faded is not None:
+                        raise _Fallback(f"at the goal, {faded}")
                 return cand
             if self.env.time - self._last_ground_t >= cfg.reground_every_s:
                 heat = self.observe_and_ground()

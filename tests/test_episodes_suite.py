@@ -94,7 +94,7 @@ def test_shipped_suites_meet_their_contracts():
     generated = [e for e in std.episodes if e.world.startswith("random-")]
     assert generated and all(e.seed >= 2_000_000 for e in generated)
     splits = [split_of(e.instruction) for e in std.episodes]
-    assert splits.count("heldout") > len(splits) / 2 and "train" in splits
+    assert splits.count("test") > len(splits) / 2 and "train" in splits
     fb = load_suite("fallback")
     assert len(fb.episodes) >= 12 and all(e.expect == "reach" for e in fb.episodes)
     for e in fb.episodes:

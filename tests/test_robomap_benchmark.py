@@ -141,7 +141,7 @@ def test_train_wording_rewords_every_parsable_instruction_with_a_train_template(
     from mapnav.tasks.phrasings import parse, split_of
 
     held = ["position yourself before the chair", "the near side of the bench", "stop just behind the table"]
-    assert all(split_of(t) == "heldout" for t in held)
+    assert all(split_of(t) == "test" for t in held)
     samples = [Sample(i % 3, t, "in_front_of", KIND_MASK, A, mask=A) for i, t in enumerate(held + ["a unicorn"])]
     write_shard(tmp_path, 0, _frames(), samples, split="val")
     g = RecordingGrounder()
@@ -207,7 +207,7 @@ def test_heldout_set_matches_the_bench_settings_and_reuses_the_cache(tmp_path, m
 
     cfg = bm.heldout_config()
     assert (cfg.worlds, cfg.views_per_world, cfg.seed_base, cfg.phrasing_split, cfg.split) == (
-        40, 10, HELDOUT_SEED_BASE + 1000, "heldout", "val")
+        40, 10, HELDOUT_SEED_BASE + 1000, "test", "val")
     monkeypatch.setenv("MAPNAV_CACHE", str(tmp_path))
     cached = tmp_path / bm.BENCH_CACHE_NAME
     cached.mkdir()

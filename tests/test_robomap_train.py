@@ -79,7 +79,7 @@ def test_rewordings_share_a_spec_and_swap_deterministically():
     assert len(variants[2]) == 0  # no template words "the red cube"
     assert 3 <= len(variants[0]) <= 6 and all(i >= len(texts) for i in variants[0])
     for i in variants[0]:
-        assert parse(table[i]) in (None, parse(texts[0])) and split_of(table[i]) != "heldout", table[i]
+        assert parse(table[i]) in (None, parse(texts[0])) and split_of(table[i]) not in ("val", "test"), table[i]
     ids = torch.tensor([0, 1, 2, 3] * 8)
     a, b = reworded_ids(ids, variants, 0.5, seed=0, step=3), reworded_ids(ids, variants, 0.5, seed=0, step=3)
     assert torch.equal(a, b) and not torch.equal(a, reworded_ids(ids, variants, 0.5, seed=0, step=4))

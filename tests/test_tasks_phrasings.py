@@ -1,11 +1,11 @@
-"""Instruction templates: both splits parse back to their spec, splits are disjoint and sized."""
+"""Instruction templates: all three splits parse back to their spec, splits are disjoint and sized."""
 
 import numpy as np
 import pytest
 
 from mapnav.sim.categories import ABSENT_NOUNS, CATEGORIES
 from mapnav.tasks.phrasings import (
-    FAMILIES, HELDOUT, PATH_WORDS, TRAIN, family_of, match, normalise, parse, phrase, plural_words, pluralise,
+    FAMILIES, PATH_WORDS, SPLITS, TEST, TRAIN, VAL, all_templates, family_of, match, normalise, parse, phrase, plural_words, pluralise,
     recombined_templates, rephrase, singular_words, split_of,
 )
 from mapnav.tasks.spec import RELATIONS, GoalSpec
@@ -41,27 +41,44 @@ def test_unknown_wording_does_not_parse():
 
 
 def test_splits_are_disjoint_and_sized():
-    assert set(FAMILIES) == set(TRAIN) == set(HELDOUT)
+    assert set(FAMILIES) == set(TRAIN) == set(VAL) == set(TEST)
     per_relation: dict[str, int] = {}
     for family, (relation, templates) in FAMILIES.items():
-        train, held = set(TRAIN[family]), set(HELDOUT[family])
-        assert not train & held and train | held == set(templates) and len(set(templates)) == len(templates)
-        assert 0.2 <= len(held) / len(templates) <= 0.4, family
+        train, test = set(TRAIN[family]), set(TEST[family])
+        assert not train & test and train | test == set(templates) and len(set(templates)) == len(templates)
+        assert 0.2 <= len(test) / len(templates) <= 0.4, family
+        assert len(VAL[family]) >= 3, family
         per_relation[relation] = per_relation.get(relation, 0) + len(templates)
     assert set(per_relation) == set(RELATIONS)
     assert min(per_relation.values()) >= 6
-    all_train = {t for ts in TRAIN.values() for t in ts}
-    all_held = {t for ts in HELDOUT.values() for t in ts}
-    assert not all_train & all_held
+    # disjoint as normalised strings, across families too
+    norm = {name: {normalise(t) for ts in table.values() for t in ts} for name, table in SPLITS.items()}
+    assert not norm["train"] & norm["val"] and not norm["train"] & norm["test"] and not norm["val"] & norm["test"]
+    assert sum(len(v) for v in norm.values()) == len(all_templates())
+
+
+def test_each_split_words_only_its_own_texts():
+    """A filled template of one split is never read as another split's: val and test stay unseen."""
+    rng = np.random.default_rng(0)
+    for family, _ in all_templates():
+        for split in SPLITS:
+            for t in SPLITS[split][family]:
+                for name in ["chair", "trash_can", "lawn"]:
+                    w = singular_words(name)[-1]
+                    text = t.format(obj=w, objs=plural_words(name)[0], a=w, b="table", path="trail", d="3",
+                                    unit="m")
+                    got = split_of(text)
+                    assert got in (split, None), (text, got, split)
+    assert split_of(phrase(GoalSpec(relation="behind", objects=["chair"]), rng, "val")) == "val"
 
 
 def _fill(template: str, **slots) -> str:
     return template.format(**{k: v for k, v in slots.items() if "{" + k + "}" in template})
 
 
-@pytest.mark.parametrize("split", ["train", "heldout"])
+@pytest.mark.parametrize("split", ["train", "val", "test"])
 def test_every_template_round_trips(split):
-    table = TRAIN if split == "train" else HELDOUT
+    table = SPLITS[split]
     names = ["sweeper", "bench", "box", "trash_can", "shelf", "grand_piano"]
     n = 0
     for family in OBJECT_FAMILIES:
@@ -93,13 +110,13 @@ def test_every_template_round_trips(split):
     for t in table["along_distance"]:
         for d, unit in [(5.0, "metres"), (2.5, "m"), (12.0, "meters")]:
             assert parse(_fill(t, path="path", d=f"{d:g}", unit=unit)) == spec("along", "path", distance=d), t
-    assert n > 300
+    assert n > (300 if split != "val" else 150)
 
 
-@pytest.mark.parametrize("split", ["train", "heldout"])
+@pytest.mark.parametrize("split", ["train", "val", "test"])
 def test_phrase_uses_its_split_and_parses_back(split):
     rng = np.random.default_rng(7)
-    table = TRAIN if split == "train" else HELDOUT
+    table = SPLITS[split]
     specs = [spec("at", "chair"), spec("near", "tree"), spec("between", "sweeper", "sweeper"),
              spec("between", "chair", "table"), spec("left_of", "sofa"), spec("right_of", "cone"),
              spec("in_front_of", "bench"), spec("behind", "lamp_post"), spec("nearest", "cone"),
@@ -137,14 +154,14 @@ def test_nouns_and_plurals():
 
 
 def test_rewordings_come_from_train_templates_and_never_reproduce_a_template():
-    known = {normalise(t) for _, ts in FAMILIES.values() for t in ts}
+    known = {normalise(t) for _, t in all_templates()}
     made = recombined_templates()
     assert set(made) == set(FAMILIES)
     for family, templates in made.items():
         assert len(templates) >= 8, family
         for t in templates:
             assert normalise(t) not in known, t
-            assert not t.startswith("position"), t  # only HELDOUT templates open with "position yourself"
+            assert not t.startswith("position"), t  # only TEST templates open with "position yourself"
     assert "park behind the {obj}" not in made["behind"] and "go behind the {obj}" not in made["behind"]
     assert "drive in front of the {obj}" in made["in_front_of"]
     assert "go to the space behind the {obj}" in made["behind"]
@@ -156,6 +173,6 @@ def test_rephrase_keeps_the_spec_words():
               spec("free_space_in", "room"), spec("between", "bench", "bench")]:
         for _ in range(10):
             text = rephrase(s, rng)
-            assert "{" not in text and split_of(text) != "heldout", text
+            assert "{" not in text and split_of(text) not in ("val", "test"), text
             if s.relation == "along" and s.distance is not None:
                 assert "3" in text

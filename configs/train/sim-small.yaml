@@ -1,6 +1,6 @@
 # The shipped model's recipe (2-core CPU, fp32):
 #   mapnav datagen data/grounding-v2 --worlds 300 --views 24            # train split, world seeds 0..299
-#   mapnav datagen data/grounding-v2 --worlds 20 --views 10 --heldout   # val split (held-out seeds and phrasings)
+#   mapnav datagen data/grounding-v2 --worlds 20 --views 10 --heldout   # val split (held-out seeds, VAL phrasings)
 #   mapnav train configs/train/sim-small.yaml
 # Loss was chosen with the ablation budget (configs/train/ablation.yaml), fusion with configs/train/fusion.yaml;
 # see the model card.

@@ -15,7 +15,8 @@ def register(app: typer.Typer) -> None:
         views: int = typer.Option(24, min=1, help="camera views per world"),
         samples_per_view: int = typer.Option(4, min=1, help="instructions per view"),
         seed_base: int = typer.Option(0, min=0, help="first world seed"),
-        heldout: bool = typer.Option(False, "--heldout", help="benchmark data: held-out world seeds and phrasings"),
+        heldout: bool = typer.Option(False, "--heldout", help="val data: held-out world seeds, VAL phrasings, "
+                                     "val split (the benchmark's TEST set is made by `mapnav bench grounding`)"),
         workers: int = typer.Option(2, min=1, help="worker processes"),
     ) -> None:
         """Make (image, instruction, heatmap label) shards; deterministic per seed, resumable."""
@@ -26,7 +27,7 @@ def register(app: typer.Typer) -> None:
         cfg = DatagenConfig(
             worlds=worlds, views_per_world=views, samples_per_view=samples_per_view,
             seed_base=seed_base + (HELDOUT_SEED_BASE if heldout else 0),
-            phrasing_split="heldout" if heldout else "train", split="val" if heldout else "train",
+            phrasing_split="val" if heldout else "train", split="val" if heldout else "train",
         )
         counts = generate(out_dir, cfg, workers=workers)
         Console().print(

@@ -35,8 +35,8 @@ BATCH = 32
 THREADS = 2
 BENCH_CACHE_NAME = "bench-grounding-v1"
 ABSENT = "absent"
-# The settings data/grounding-bench was made with (`mapnav datagen --heldout --seed-base 1000
-# --worlds 40 --views 10`): regenerating with these gives the same frames and texts, bit for bit.
+# The benchmark set: held-out world seeds HELDOUT_SEED_BASE + 1000.., worded by TEST templates (the
+# templates the previous two-way split called held-out, so its frames and texts are unchanged).
 HELDOUT_WORLDS = 40
 HELDOUT_VIEWS = 10
 HELDOUT_SEED_OFFSET = 1000
@@ -431,11 +431,11 @@ def cache_root() -> Path:
 
 
 def heldout_config():
-    """The DatagenConfig of the benchmark set (= data/grounding-bench): held-out seeds and phrasings."""
+    """The DatagenConfig of the benchmark set (= data/grounding-bench): held-out seeds, TEST phrasings."""
     from mapnav.robomap.datagen import HELDOUT_SEED_BASE, DatagenConfig
 
     return DatagenConfig(worlds=HELDOUT_WORLDS, views_per_world=HELDOUT_VIEWS,
-                         seed_base=HELDOUT_SEED_BASE + HELDOUT_SEED_OFFSET, phrasing_split="heldout", split="val")
+                         seed_base=HELDOUT_SEED_BASE + HELDOUT_SEED_OFFSET, phrasing_split="test", split="val")
 
 
 def _is_complete(directory: Path, cfg) -> bool:

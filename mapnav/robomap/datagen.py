@@ -44,7 +44,7 @@ class DatagenConfig:
     samples_per_view: int = 4
     absent_fraction: float = 0.18  # share of samples that name something absent / not in view
     seed_base: int = 0  # world seeds seed_base .. seed_base + worlds - 1
-    phrasing_split: str = "train"  # "train" for training data, "heldout" for the benchmark
+    phrasing_split: str = "train"  # "train" for training data, "val" for val data, "test" for the benchmark
     worlds_per_shard: int = 8
     split: str = "train"  # the manifest split the shards are written to ("train" or "val")
 

@@ -1,10 +1,15 @@
-"""Instruction templates: many ways to say each goal spec, split into TRAIN and HELDOUT phrasings.
+"""Instruction templates: many ways to say each goal spec, split into TRAIN, VAL and TEST phrasings.
 
 A family is one way a relation is worded over its slots (`{obj}` a singular noun, `{objs}` a plural,
-`{a}`/`{b}` two nouns, `{path}` a path word, `{d} {unit}` a distance). Each family's templates are
-split deterministically (by the md5 of the template text, ~30 % held out): training data uses only
-TRAIN phrasings, so the HELDOUT ones measure generalisation to unseen wording. Nouns are not split:
-every category word and plural appears in both.
+`{a}`/`{b}` two nouns, `{path}` a path word, `{d} {unit}` a distance). Each family's `FAMILIES`
+templates are split deterministically (by the md5 of the template text, ~30 % to TEST); `VAL_FAMILIES`
+are further templates written for validation only. Three disjoint uses:
+- TRAIN: training data (and the training grammar in `mapnav.tasks.grammar`, which never makes a VAL
+  or TEST template);
+- VAL: validation data, refusal-threshold calibration and every model choice;
+- TEST: the grounding benchmark (`mapnav bench grounding`) only; nothing that trains or calibrates
+  reads it.
+Nouns are not split: every category word and plural appears in all three.
 
 `parse` inverts `phrase` for every template of both splits, case-, whitespace- and
 punctuation-insensitively; it maps nouns back to category names (instance ids and path ids are
@@ -26,7 +31,7 @@ from pydantic import ValidationError
 from mapnav.sim.categories import CATEGORIES
 from mapnav.tasks.spec import ABSENT_NAMES, ANY_PATH, ROOM, GoalSpec, category_of
 
-Split = Literal["train", "heldout"]
+Split = Literal["train", "val", "test"]
 HELDOUT_FRACTION = 0.3
 PATH_WORDS = ("path", "trail", "track", "walkway", "footpath")
 UNITS = ("metres", "meters", "m")
@@ -113,8 +118,33 @@ FAMILIES: dict[str, tuple[str, tuple[str, ...]]] = {
 }
 
 
+# family -> validation templates: wordings in neither FAMILIES split, for val data and calibration.
+VAL_FAMILIES: dict[str, tuple[str, ...]] = {
+    "at": ("get yourself to the {obj}", "roll over to the {obj}", "i need you at the {obj}"),
+    "near": ("stay close to the {obj}", "go somewhere by the {obj}", "be near the {obj}"),
+    "between_same": ("move in between the {objs}", "find the gap between the {objs}",
+                     "go to the middle of the two {objs}"),
+    "between_pair": ("move in between the {a} and the {b}", "find the gap between the {a} and the {b}",
+                     "the middle ground between the {a} and the {b}"),
+    "left_of": ("head to the left side of the {obj}", "pull up on the left of the {obj}", "go left of the {obj}"),
+    "right_of": ("head to the right side of the {obj}", "pull up on the right of the {obj}",
+                 "go right of the {obj}"),
+    "in_front_of": ("get in front of the {obj}", "the side of the {obj} facing you",
+                    "pull up in front of the {obj}"),
+    "behind": ("get behind the {obj}", "the side of the {obj} away from you", "pull up behind the {obj}"),
+    "nearest": ("the {obj} that is nearest", "go to the nearest {obj} you can see", "the {obj} closest to you"),
+    "farthest": ("the {obj} furthest from you", "the {obj} that is farthest away",
+                 "go to the farthest {obj} you can see"),
+    "along_distance": ("walk {d} {unit} along the {path}", "proceed {d} {unit} down the {path}",
+                       "go forward {d} {unit} on the {path}"),
+    "along_end": ("follow the {path} all the way", "go along the {path} to the end", "take the {path} to its end"),
+    "free_space_area": ("find an open spot on the {obj}", "go stand on the {obj}", "the clear part of the {obj}"),
+    "free_space_room": ("find an empty area", "go to some open floor", "any clear space in the room"),
+}
+
+
 def _split(templates: tuple[str, ...]) -> tuple[tuple[str, ...], tuple[str, ...]]:
-    """(train, heldout): the round(30 %) templates with the smallest md5 are held out."""
+    """(train, test): the round(30 %) templates with the smallest md5 go to test."""
     k = max(1, round(HELDOUT_FRACTION * len(templates)))
     ranked = sorted(templates, key=lambda t: hashlib.md5(t.encode()).hexdigest())
     held = set(ranked[:k])
@@ -122,8 +152,13 @@ def _split(templates: tuple[str, ...]) -> tuple[tuple[str, ...], tuple[str, ...]
 
 
 TRAIN: dict[str, tuple[str, ...]] = {f: _split(ts)[0] for f, (_, ts) in FAMILIES.items()}
-HELDOUT: dict[str, tuple[str, ...]] = {f: _split(ts)[1] for f, (_, ts) in FAMILIES.items()}
-SPLITS: dict[str, dict[str, tuple[str, ...]]] = {"train": TRAIN, "heldout": HELDOUT}
+VAL: dict[str, tuple[str, ...]] = dict(VAL_FAMILIES)
+TEST: dict[str, tuple[str, ...]] = {f: _split(ts)[1] for f, (_, ts) in FAMILIES.items()}
+SPLITS: dict[str, dict[str, tuple[str, ...]]] = {"train": TRAIN, "val": VAL, "test": TEST}
+
+
+def relation_of_family(family: str) -> str:
+    return FAMILIES[family][0]
 
 
 # ---- nouns ---------------------------------------------------------------------------------------
@@ -190,7 +225,7 @@ def family_of(spec: GoalSpec) -> str:
 def phrase(spec: GoalSpec, rng: np.random.Generator, split: Split) -> str:
     """One instruction for `spec` from the `split` templates, with randomly chosen words."""
     if split not in SPLITS:
-        raise ValueError(f"split must be 'train' or 'heldout', not {split!r}")
+        raise ValueError(f"split must be one of {', '.join(SPLITS)}, not {split!r}")
     return _fill(str(rng.choice(SPLITS[split][family_of(spec)])), spec, rng)
 
 
@@ -252,10 +287,10 @@ def recombined_templates() -> dict[str, tuple[str, ...]]:
     A frozen sentence encoder trained on ~7 wordings per relation ties the goal to the whole template
     ("park right in front of" but not "park behind"), so held-out wordings fail even when their key word
     was seen. Swapping the opening verb, adding one to a bare noun phrase and adding "please" vary the
-    words that do not carry the goal. Any result that is a template of either split is dropped: the
-    HELDOUT phrasings stay unseen.
+    words that do not carry the goal. Any result that is a template of any split is dropped: the
+    VAL and TEST phrasings stay unseen.
     """
-    known = {normalise(t) for _, ts in FAMILIES.values() for t in ts}
+    known = {normalise(t) for _, t in all_templates()}
     out = {}
     for family, templates in TRAIN.items():
         made: dict[str, str] = {}
@@ -307,19 +342,19 @@ def _compiled() -> tuple[_Compiled, ...]:
         "unit": "(?:metres|meters|metre|meter|m)",
     }
     out = []
-    for family, (relation, templates) in FAMILIES.items():
-        for t in templates:
-            pieces = re.split(r"(\{\w+\})", t)
-            parts = []
-            for i, piece in enumerate(pieces):
-                if i % 2:
-                    parts.append(slot_regex[piece[1:-1]])
-                else:
-                    lit = _clean(piece)
-                    lit = lit.lstrip() if i == 0 else lit
-                    lit = lit.rstrip() if i == len(pieces) - 1 else lit
-                    parts.append(re.escape(lit))
-            out.append(_Compiled(family, relation, t, re.compile("".join(parts))))
+    for family, t in all_templates():
+        relation = relation_of_family(family)
+        pieces = re.split(r"(\{\w+\})", t)
+        parts = []
+        for i, piece in enumerate(pieces):
+            if i % 2:
+                parts.append(slot_regex[piece[1:-1]])
+            else:
+                lit = _clean(piece)
+                lit = lit.lstrip() if i == 0 else lit
+                lit = lit.rstrip() if i == len(pieces) - 1 else lit
+                parts.append(re.escape(lit))
+        out.append(_Compiled(family, relation, t, re.compile("".join(parts))))
     return tuple(out)
 
 
@@ -339,7 +374,7 @@ def _spec_from_match(c: _Compiled, m: re.Match) -> GoalSpec:
 
 
 def match(instruction: str) -> tuple[GoalSpec, str] | None:
-    """(goal spec, the template that words it) for an instruction of either split, else None."""
+    """(goal spec, the template that words it) for an instruction of any split, else None."""
     text = normalise(instruction)
     for c in _compiled():
         m = c.pattern.fullmatch(text)
@@ -353,26 +388,26 @@ def match(instruction: str) -> tuple[GoalSpec, str] | None:
 
 
 def parse(instruction: str) -> GoalSpec | None:
-    """The goal spec of an instruction worded by any template (either split), else None."""
+    """The goal spec of an instruction worded by any template (any split), else None."""
     found = match(instruction)
     return None if found is None else found[0]
 
 
 def split_of(instruction: str) -> Split | None:
-    """Whether an instruction uses a TRAIN or a HELDOUT phrasing (None: no template)."""
+    """Whether an instruction uses a TRAIN, VAL or TEST phrasing (None: no template)."""
     found = match(instruction)
     if found is None:
         return None
-    return "train" if any(found[1] in ts for ts in TRAIN.values()) else "heldout"
+    return next(name for name, table in SPLITS.items() if any(found[1] in ts for ts in table.values()))
 
 
 def all_templates(split: Split | None = None) -> list[tuple[str, str]]:
-    """(family, template) pairs of one split, or of both when split is None."""
-    tables = [SPLITS[split]] if split else [TRAIN, HELDOUT]
+    """(family, template) pairs of one split, or of all three when split is None."""
+    tables = [SPLITS[split]] if split else list(SPLITS.values())
     return [(f, t) for table in tables for f, ts in table.items() for t in ts]
 
 
 __all__ = [
-    "FAMILIES", "HELDOUT", "PATH_WORDS", "TRAIN", "all_templates", "family_of", "match", "normalise", "parse",
+    "FAMILIES", "PATH_WORDS", "SPLITS", "TEST", "TRAIN", "VAL", "VAL_FAMILIES", "all_templates", "family_of", "match", "normalise", "parse",
     "phrase", "plural_words", "pluralise", "recombined_templates", "rephrase", "singular_words", "split_of",
 ]

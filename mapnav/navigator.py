@@ -40,7 +40,7 @@ DEFAULT_REFUSAL_THRESHOLD = 0.35  # for grounders that do not carry their own
 @dataclass(frozen=True)
 class NavConfig:
     planner: str = "rrtconnect"
-    planning_budget_s: float = 0.5  # wall time per planning call
+    planning_budget_s: float | None = None  # planners.plan's time_budget_s (rrtconnect: a watchdog; None: its default)
     max_time_s: float = 120.0  # simulated seconds for the whole episode
     control_dt: float = 0.1  # s per control step (10 Hz)
     reground_every_s: float = 1.0  # re-observe and re-ground while driving

@@ -1,7 +1,7 @@
 """Plan once over a costmap file, headless.
 
     python -m planners COSTMAP.npy --origin x0,y0 --resolution 0.05 --start x,y,yaw --goal x,y[,yaw]
-        [--planner rrtconnect] [--space se2] [--time-budget 0.5] [--seed 0] [--cost-weight 1.0]
+        [--planner rrtconnect] [--space se2] [--time-budget S] [--iterations N] [--seed 0] [--cost-weight 1.0]
         [--out path.npy] [--astar]
 
 Prints one JSON line with the result's figures; --out saves path_xyyaw [N, 3] as .npy.
@@ -40,7 +40,10 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--planner", default=DEFAULT_PLANNER, help=f"one of: {', '.join(PLANNERS)}")
     parser.add_argument("--space", default="se2", help=f"one of: {', '.join(SPACES)}")
     parser.add_argument("--turning-radius", type=float, default=0.5, help="metres (reeds_shepp, dubins)")
-    parser.add_argument("--time-budget", type=float, default=0.5, help="seconds")
+    parser.add_argument("--time-budget", type=float, default=None, help="seconds: the watchdog when the search "
+                        "is bounded by iterations (default 5), else the search's length (default 0.5)")
+    parser.add_argument("--iterations", type=int, default=None, help="search iterations per restart "
+                        "(default: the planner's own)")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--cost-weight", type=float, default=1.0)
     parser.add_argument("--no-unknown", action="store_true", help="treat unknown cells (255) as blocked")
@@ -59,7 +62,7 @@ def main(argv: list[str] | None = None) -> int:
         goal = args.goal if len(args.goal) == 3 else (*args.goal, None)
         result = plan(costmap, args.start, goal, planner=args.planner, space=args.space,
                       time_budget_s=args.time_budget, seed=args.seed, cost_weight=args.cost_weight,
-                      turning_radius_m=args.turning_radius)
+                      turning_radius_m=args.turning_radius, iterations=args.iterations)
     except PlannerInputError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2

@@ -9,15 +9,23 @@ Order of work, and why:
    are made: each OMPL RNG draws its seed from that generator on construction, so a fixed seed gives
    a fixed sample sequence. OMPL's log is silenced during the call (it would print "random
    generation already started" on every reseed, and planner chatter).
-4. Solve; only an exact solution counts (approximate ones are failures).
-5. Shortcut. se2: our deterministic J-respecting string pulling (planners.shortcut; OMPL's
-   partialShortcutPath tried only a handful of random, short-range shortcuts on RRTConnect's 3-5
-   state paths and left a 38.9 m detour to a goal 2.9 m away in plain sight), then vertex
-   relaxation into cheaper cells. Curved spaces: `PathSimplifier(si, goal, CostmapObjective).
-   partialShortcutPath`, which respects the objective (`simplifySolution()` would ignore it).
-6. Planners with `best_of` > 1 (rrtconnect) restart with seeds derived from `seed` while time is
-   left, and keep the path of lowest J after PRESELECT_ROUNDS pulling rounds: the restarts find
-   other homotopy classes (around an obstacle on the other side), which no shortcutting can.
+4. Search with a fixed amount of work: each restart ends after `iterations` turns of the planner's
+   loop (rrtconnect: or at its first exact solution), never because time ran out, so the same
+   problem and seed give the same path on an idle and on a loaded machine. Only an exact solution
+   counts. The wall clock is a watchdog: search time beyond `time_budget_s` (summed over restarts)
+   fails the call with status "budget_exceeded" instead of returning whatever path fitted. (The
+   anytime planners spend `time_budget_s` unless given iterations; see planners.registry.)
+5. Shortcut, outside any budget. se2: our deterministic J-respecting string pulling
+   (planners.shortcut; OMPL's partialShortcutPath tried only a handful of random, short-range
+   shortcuts on RRTConnect's 3-5 state paths and left a 38.9 m detour to a goal 2.9 m away in plain
+   sight), then vertex relaxation into cheaper cells. Curved spaces: `PathSimplifier(si, goal,
+   CostmapObjective).partialShortcutPath`, which respects the objective (`simplifySolution()`
+   would ignore it).
+6. Planners with `best_of` > 1 (rrtconnect) always run all their restarts, with seeds derived from
+   `seed`, and keep the path of lowest J after PRESELECT_ROUNDS pulling rounds: the restarts find
+   other homotopy classes (around an obstacle on the other side), which no shortcutting can. A
+   restart that spends all its iterations without a solution ends the search (the goal is almost
+   surely cut off; the others would spend as long to find nothing).
 7. Densify to about one cell spacing and re-validate the dense path cell by cell.
 """
 
@@ -32,7 +40,8 @@ from planners.costmap import GridCostmap
 from planners.errors import PlannerInputError
 from planners.registry import (DEFAULT_PLANNER, OBJECTIVE_COSTMAP, OBJECTIVE_PATH_LENGTH, PlannerSpec,
                                get_planner_spec)
-from planners.result import INVALID_GOAL, INVALID_PATH, INVALID_START, NO_SOLUTION, SOLVED, PlanResult
+from planners.result import (BUDGET_EXCEEDED, INVALID_GOAL, INVALID_PATH, INVALID_START, NO_SOLUTION, SOLVED,
+                              PlanResult)
 from planners.shortcut import relax_vertices, shortcut_path
 from planners.spaces import SpaceSpec, get_space_spec, make_space
 from planners.traversal import polyline_cost, polyline_is_free, segment_is_free
@@ -41,17 +50,24 @@ DEFAULT_GOAL_TOLERANCE = 0.05  # state-space distance (metres; se2 adds 0.5 * |y
 FREE_YAW_HEADINGS = 8  # curved spaces, goal yaw None: goal states at this many headings
 SHORTCUT_ROUNDS = 6  # curved spaces: partialShortcutPath rounds (stops early once a round changes nothing)
 PRESELECT_ROUNDS = 2  # se2 restarts: string-pull rounds before comparing J (the winner gets the full pass)
+DEFAULT_WATCHDOG_S = 5.0  # search bounded by iterations: seconds before "budget_exceeded" (idle: ~20 ms)
+DEFAULT_SEARCH_S = 0.5  # search bounded by time (anytime planners without iterations): its length
 
 
 def plan(costmap: GridCostmap, start: tuple[float, float, float], goal: tuple[float, float, float | None],
-         planner: str = DEFAULT_PLANNER, space: str = "se2", time_budget_s: float = 0.5, seed: int = 0,
-         goal_tolerance: float = DEFAULT_GOAL_TOLERANCE, cost_weight: float = 1.0,
-         turning_radius_m: float = 0.5, simplify: bool = True) -> PlanResult:
+         planner: str = DEFAULT_PLANNER, space: str = "se2", time_budget_s: float | None = None,
+         seed: int = 0, goal_tolerance: float = DEFAULT_GOAL_TOLERANCE, cost_weight: float = 1.0,
+         turning_radius_m: float = 0.5, simplify: bool = True, iterations: int | None = None) -> PlanResult:
     """Plan from start (x, y, yaw) to goal (x, y, yaw or None = any heading) over `costmap`.
 
-    Returns a PlanResult; success is False (with status and reason) for an invalid start or goal,
-    no exact solution within time_budget_s, or a final path that fails dense re-validation.
-    Raises PlannerInputError for malformed arguments (unknown planner/space, non-finite numbers).
+    `iterations` (default: the planner's own; rrtconnect's) bounds each restart's search, and then
+    `time_budget_s` (default DEFAULT_WATCHDOG_S) is only the wall-clock watchdog over the whole
+    search; without iterations (the anytime planners' default) time_budget_s (default
+    DEFAULT_SEARCH_S) is the search's length. Returns a PlanResult;
+    success is False (with status and reason) for an invalid start or goal, no exact solution
+    (status "no_solution"), the watchdog firing ("budget_exceeded"), or a final path that fails
+    dense re-validation. Raises PlannerInputError for malformed arguments (unknown planner/space,
+    non-finite numbers).
     """
     t0 = time.perf_counter()
     spec = get_planner_spec(planner)
@@ -61,6 +77,14 @@ def plan(costmap: GridCostmap, start: tuple[float, float, float], goal: tuple[fl
                                 f"{space_spec.name} is not (use rrtconnect, rrtstar, informed_rrtstar or bitstar)")
     sx, sy, syaw = _pose(start, "start", yaw_optional=False)
     gx, gy, gyaw = _pose(goal, "goal", yaw_optional=True)
+    if iterations is None:
+        iterations = spec.iterations
+    elif not spec.counts_iterations:
+        raise PlannerInputError(f"{spec.name} can only be bounded by wall time (time_budget_s), not by iterations")
+    elif not isinstance(iterations, int) or isinstance(iterations, bool) or iterations < 1:
+        raise PlannerInputError(f"iterations must be a positive integer, got {iterations!r}")
+    if time_budget_s is None:
+        time_budget_s = DEFAULT_SEARCH_S if iterations is None else DEFAULT_WATCHDOG_S
     for name, value, ok in (("time_budget_s", time_budget_s, time_budget_s > 0),
                             ("goal_tolerance", goal_tolerance, goal_tolerance > 0),
                             ("cost_weight", cost_weight, cost_weight >= 0)):
@@ -84,13 +108,13 @@ def plan(costmap: GridCostmap, start: tuple[float, float, float], goal: tuple[fl
     log_level = ou.getLogLevel()
     ou.setLogLevel(ou.LOG_NONE)
     try:
-        xyyaw, ompl_status = _solve(costmap, (sx, sy, syaw), (gx, gy, gyaw), spec, space_spec, time_budget_s,
-                                    seed, goal_tolerance, cost_weight, turning_radius_m, simplify)
+        xyyaw, ompl_status, failure = _solve(costmap, (sx, sy, syaw), (gx, gy, gyaw), spec, space_spec,
+                                             time_budget_s, iterations, seed, goal_tolerance, cost_weight,
+                                             turning_radius_m, simplify)
     finally:
         ou.setLogLevel(log_level)
     if xyyaw is None:
-        return PlanResult.failure(NO_SOLUTION, f"no exact solution within {time_budget_s:g} s ({ompl_status})",
-                                  ms(), planner)
+        return PlanResult.failure(failure[0], failure[1], ms(), planner)
     xy = xyyaw[:, :2]
     if not polyline_is_free(costmap, xy):
         return PlanResult.failure(INVALID_PATH, "the densified path enters a blocked cell", ms(), planner)
@@ -119,9 +143,10 @@ def _pose(p, what: str, yaw_optional: bool) -> tuple[float, float, float | None]
     return x, y, yaw
 
 
-def _solve(costmap, start, goal, spec, space_spec, time_budget_s, seed, goal_tolerance, cost_weight,
-           turning_radius_m, simplify) -> tuple[np.ndarray | None, str]:
-    """All OMPL objects live and die here. Returns (path_xyyaw [N, 3] or None, OMPL status text)."""
+def _solve(costmap, start, goal, spec, space_spec, time_budget_s, iterations, seed, goal_tolerance, cost_weight,
+           turning_radius_m, simplify) -> tuple[np.ndarray | None, str, tuple[str, str] | None]:
+    """All OMPL objects live and die here. Returns (path_xyyaw [N, 3] or None, OMPL status text,
+    None or the failure's (status, reason))."""
     import ompl.base as ob
     import ompl.geometric as og
     import ompl.util as ou
@@ -165,20 +190,32 @@ def _solve(costmap, start, goal, spec, space_spec, time_budget_s, seed, goal_tol
         ss.setOptimizationObjective(objective)
     elif search_objective == OBJECTIVE_PATH_LENGTH:
         ss.setOptimizationObjective(ob.PathLengthOptimizationObjective(si))
-    deadline = time.perf_counter() + time_budget_s
     best, best_cost, status_text = None, math.inf, ""
+    searched_s = 0.0
     for k in range(spec.best_of):
-        remaining = deadline - time.perf_counter()
         if k > 0:
-            if remaining <= 0:
-                break
             ss.clear()  # drops the previous planner's data and the problem's stored solutions
             ou.RNG.setSeed(attempt_seed(seed, k))
         ss.setPlanner(spec.factory(si))
-        status = ss.solve(remaining)
+        t_search = time.perf_counter()
+        if iterations is None:
+            status = ss.solve(time_budget_s)
+            watch = None
+        else:
+            watch = _SearchLimit(iterations, time_budget_s - searched_s)
+            ptc = ob.PlannerTerminationCondition(watch)
+            status = ss.solve(ptc)
+            del ptc
+        searched_s += time.perf_counter() - t_search
+        if watch is not None and watch.watchdog_fired:
+            return None, str(status), (BUDGET_EXCEEDED, (
+                f"planning budget exceeded: the search ran past the {time_budget_s:g} s watchdog "
+                f"(restart {k + 1} of {spec.best_of}, after {watch.count} of {iterations} iterations)"))
         if k == 0:
             status_text = str(status)
         if not ss.haveExactSolutionPath():
+            if iterations is not None and best is None:
+                break  # every iteration spent without a path: the goal is cut off, more restarts find nothing
             continue
         path = ss.getSolutionPath()
         if simplify and curved:  # curved motions are not straight chords: OMPL's J-aware shortcutting
@@ -200,12 +237,36 @@ def _solve(costmap, start, goal, spec, space_spec, time_budget_s, seed, goal_tol
             xyyaw = xy
         if candidate_cost < best_cost:
             best, best_cost, status_text = xyyaw, candidate_cost, str(status)
-    if best is None or curved:
-        return best, status_text
+    if best is None:
+        bound = f"{time_budget_s:g} s" if iterations is None else f"{iterations} iterations"
+        return None, status_text, (NO_SOLUTION, f"no exact solution within {bound} ({status_text})")
+    if curved:
+        return best, status_text, None
     if simplify:
         best = shortcut_path(costmap, best, cost_weight, first_round=PRESELECT_ROUNDS)
         best = relax_vertices(costmap, best, cost_weight)
-    return _densify_se2(best, costmap.resolution, syaw, gyaw), status_text
+    return _densify_se2(best, costmap.resolution, syaw, gyaw), status_text, None
+
+
+class _SearchLimit:
+    """OMPL's termination condition for one restart, as a callable: true after `iterations`
+    evaluations (the planner evaluates it once per loop turn, so the count is fixed by the seed, not
+    the clock), or once `watchdog_s` of wall time has passed (then `watchdog_fired` is set)."""
+
+    def __init__(self, iterations: int, watchdog_s: float) -> None:
+        self.iterations = iterations
+        self.deadline = time.perf_counter() + watchdog_s
+        self.count = 0
+        self.watchdog_fired = watchdog_s <= 0
+
+    def __call__(self) -> bool:
+        self.count += 1
+        if self.count > self.iterations:
+            return True
+        if self.watchdog_fired or time.perf_counter() > self.deadline:
+            self.watchdog_fired = True
+            return True
+        return False
 
 
 def attempt_seed(seed: int, k: int) -> int:

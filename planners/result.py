@@ -10,7 +10,8 @@ import numpy as np
 SOLVED = "solved"
 INVALID_START = "invalid_start"
 INVALID_GOAL = "invalid_goal"
-NO_SOLUTION = "no_solution"  # time budget spent without an exact solution (approximate ones included)
+NO_SOLUTION = "no_solution"  # the search ended without an exact solution (approximate ones included)
+BUDGET_EXCEEDED = "budget_exceeded"  # the wall-clock watchdog stopped the search (a machine far slower than usual)
 INVALID_PATH = "invalid_path"  # the dense re-validation of the final path failed
 
 

@@ -119,3 +119,112 @@ def test_cost_weight_steers_the_path_out_of_a_costly_band() -> None:
     assert cheap.length_m < 4.2  # straight through
     assert careful.path[:, 1].max() > 4.5  # around the band's top
     assert careful.cost < 0.6 * (4.0 + 10.0 * 2.0 * 200 / 252)  # far below the straight line's J
+
+
+# --- load independence ------------------------------------------------------------------------------
+
+def _block_map() -> GridCostmap:
+    """10 x 10 m, a 2 x 2 m lethal block in the middle with a graded rim: two ways round, about equal."""
+    n = 200
+    c = (np.arange(n) + 0.5) * RES
+    xx, yy = np.meshgrid(c, c)
+    d = np.maximum(np.abs(xx - 5.0), np.abs(yy - 5.0)) - 1.0  # Chebyshev distance outside the block
+    cost = np.where(d < 0, LETHAL, np.clip(200 * (1 - d / 0.6), 0, 200)).astype(np.uint8)
+    return GridCostmap(cost, (0.0, 0.0), RES)
+
+
+BLOCK_START, BLOCK_GOAL = (1.0, 5.1, 0.0), (9.0, 4.9, None)
+SEEDS = range(3)
+
+
+def _paths(cm: GridCostmap) -> list[np.ndarray]:
+    out = []
+    for seed in SEEDS:
+        r = plan(cm, BLOCK_START, BLOCK_GOAL, seed=seed)
+        assert r.success, r.reason
+        out.append(r.path)
+    return out
+
+
+def _slowed(monkeypatch: pytest.MonkeyPatch, shortcut_delay_s: float, motion_delay_s: float) -> None:
+    """What a loaded machine does to plan(): every shortcut pass and every motion check takes longer."""
+    import importlib
+    import time
+
+    plan_module = importlib.import_module("planners.plan")  # the package's `plan` attribute is the function
+    validity = importlib.import_module("planners.validity")
+
+    shortcut, segment_is_free = plan_module.shortcut_path, validity.segment_is_free
+
+    def slow_shortcut(*args, **kwargs):
+        time.sleep(shortcut_delay_s)
+        return shortcut(*args, **kwargs)
+
+    def slow_motion(*args, **kwargs):
+        time.sleep(motion_delay_s)
+        return segment_is_free(*args, **kwargs)
+
+    monkeypatch.setattr(plan_module, "shortcut_path", slow_shortcut)
+    monkeypatch.setattr(validity, "segment_is_free", slow_motion)
+
+
+def test_the_restarts_matter_on_the_block_map(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The guard for the tests below: a restart cut off (the old wall-clock best-of) changes paths."""
+    import dataclasses
+
+    import planners.registry as registry
+
+    cm = _block_map()
+    full = _paths(cm)
+    monkeypatch.setitem(registry.PLANNERS, "rrtconnect", dataclasses.replace(PLANNERS["rrtconnect"], best_of=1))
+    first_only = _paths(cm)
+    above = [bool(np.mean(p[:, 1]) > 5.0) for p in full]
+    assert 0 < sum(above) < len(above)  # seeds go round both sides: the sides are a real choice
+    assert above != [bool(np.mean(p[:, 1]) > 5.0) for p in first_only]  # and a later restart changes one
+
+
+def test_rrtconnect_gives_the_same_paths_when_every_step_is_slow(monkeypatch: pytest.MonkeyPatch) -> None:
+    cm = _block_map()
+    idle = _paths(cm)
+    # 0.3 s per shortcut pass exceeded the old 0.5 s budget after one restart; 1 ms per motion check
+    # makes the search several times slower
+    _slowed(monkeypatch, shortcut_delay_s=0.3, motion_delay_s=0.001)
+    for seed, a, b in zip(SEEDS, idle, _paths(cm)):
+        assert np.array_equal(a, b), seed
+
+
+def test_rrtconnect_gives_the_same_paths_beside_busy_processes() -> None:
+    import subprocess
+    import sys
+
+    cm = _block_map()
+    idle = _paths(cm)
+    busy = [subprocess.Popen([sys.executable, "-c", "while True: pass"]) for _ in range(2)]
+    try:
+        loaded = _paths(cm)
+    finally:
+        for p in busy:
+            p.kill()
+            p.wait()
+    for seed, a, b in zip(SEEDS, idle, loaded):
+        assert np.array_equal(a, b), seed
+
+
+def test_the_watchdog_fails_the_call_with_an_explicit_status(monkeypatch: pytest.MonkeyPatch) -> None:
+    _slowed(monkeypatch, shortcut_delay_s=0.0, motion_delay_s=0.01)
+    r = plan(_block_map(), BLOCK_START, BLOCK_GOAL, time_budget_s=0.05)
+    assert not r.success and r.status == "budget_exceeded" and len(r.path) == 0
+    assert r.reason.startswith("planning budget exceeded: the search ran past the 0.05 s watchdog")
+
+
+def test_iterations_bound_the_search_and_make_an_anytime_planner_repeatable() -> None:
+    cm = _maze()
+    a = plan(cm, START, GOAL, planner="bitstar", iterations=3000, seed=3)
+    b = plan(cm, START, GOAL, planner="bitstar", iterations=3000, seed=3)
+    assert a.success and np.array_equal(a.path, b.path)
+    r = plan(_maze(enclose_goal=True), START, GOAL, iterations=50)
+    assert r.status == "no_solution" and "within 50 iterations" in r.reason
+    with pytest.raises(PlannerInputError, match="only be bounded by wall time"):
+        plan(cm, START, GOAL, planner="prmstar", iterations=100)
+    with pytest.raises(PlannerInputError, match="positive integer"):
+        plan(cm, START, GOAL, iterations=0)

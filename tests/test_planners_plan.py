@@ -35,12 +35,22 @@ def _crossings_y(path_xy: np.ndarray, wall_x: float) -> np.ndarray:
     return path_xy[k, 1] + t * (path_xy[k + 1, 1] - path_xy[k, 1])
 
 
+def _search_bounds(name: str) -> dict:
+    """Load-independent bounds where a planner has them: on wall time RRT* found no path here at load
+    5 in 0.3 s and at load 25 in 1 s. 500 RRT* turns solve the maze (2.2 s at load 25: a loose
+    watchdog); BIT* evaluates its condition per batch step (500 did not, 3,000 did)."""
+    spec = PLANNERS[name]
+    if not spec.counts_iterations:
+        return {"time_budget_s": 1.0}  # prmstar: wall time only
+    if not spec.anytime:
+        return {}
+    return {"iterations": 5000 if name == "bitstar" else 500, "time_budget_s": 30.0}
+
+
 @pytest.mark.parametrize("name", list(PLANNERS))
 def test_every_planner_solves_the_maze_through_the_gaps(name: str) -> None:
     cm = _maze()
-    # anytime planners need their first solution within the budget: RRT* at 0.3 s failed here when
-    # the 2-core machine ran at load 5 (no timing assertion, so give it room)
-    r = plan(cm, START, GOAL, planner=name, time_budget_s=1.0 if PLANNERS[name].anytime else 0.3, seed=1)
+    r = plan(cm, START, GOAL, planner=name, seed=1, **_search_bounds(name))
     assert r.success, r.reason
     assert r.status == "solved" and r.planner == name
     xy = r.path[:, :2]
@@ -58,7 +68,9 @@ def test_every_planner_solves_the_maze_through_the_gaps(name: str) -> None:
 
 @pytest.mark.parametrize("name", list(PLANNERS))
 def test_every_planner_reports_an_enclosed_goal_as_failure(name: str) -> None:
-    r = plan(_maze(enclose_goal=True), START, GOAL, planner=name, time_budget_s=0.15, seed=0)
+    # rrtconnect spends its iterations (the default watchdog is far off); the others 0.15 s of search
+    budget = None if PLANNERS[name].iterations else 0.15
+    r = plan(_maze(enclose_goal=True), START, GOAL, planner=name, time_budget_s=budget, seed=0)
     assert not r.success and r.status == "no_solution" and len(r.path) == 0
     assert "no exact solution" in r.reason
 
@@ -98,7 +110,7 @@ def test_car_like_spaces_give_valid_paths(space: str, goal_yaw: float | None) ->
     cost = np.zeros((120, 120), np.uint8)
     cost[0:80, 60] = LETHAL  # one 1-cell wall to go around, open above y = 4 m
     cm = GridCostmap(cost, (0.0, 0.0), RES)
-    r = plan(cm, (1.5, 1.0, 0.0), (4.5, 1.0, goal_yaw), space=space, turning_radius_m=0.4, time_budget_s=1.0)
+    r = plan(cm, (1.5, 1.0, 0.0), (4.5, 1.0, goal_yaw), space=space, turning_radius_m=0.4)
     assert r.success, r.reason
     assert polyline_is_free(cm, r.path[:, :2])
     assert np.allclose(r.path[-1, :2], (4.5, 1.0), atol=0.06)

@@ -41,7 +41,8 @@ def test_goal_in_plain_sight_gives_about_the_straight_line_for_every_planner(nam
     straight = math.dist(WEDGE_START[:2], WEDGE_GOAL[:2])
     assert segment_is_free(cm, WEDGE_START[:2], WEDGE_GOAL[:2])
     for seed in (0, 1):
-        r = plan(cm, WEDGE_START, WEDGE_GOAL, planner=name, seed=seed, time_budget_s=0.3)
+        r = plan(cm, WEDGE_START, WEDGE_GOAL, planner=name, seed=seed,
+                 time_budget_s=None if PLANNERS[name].iterations else 0.3)
         assert r.success, r.reason
         assert r.length_m < 1.10 * straight, (seed, r.length_m, straight)
         assert r.cost < 1.10 * straight  # J = length in free cells: no excursion into unknown

@@ -16,8 +16,9 @@ import numpy as np
 from planners import LETHAL, PLANNERS, GridCostmap, grid_astar, plan
 cost = np.zeros((80, 80), np.uint8); cost[:60, 40] = LETHAL
 cm = GridCostmap(cost, (0.0, 0.0), 0.05)
-ok = [plan(cm, (0.5, 0.5, 0.0), (3.5, 0.5, None), planner=n, time_budget_s=0.1).success for n in PLANNERS]
-ok.append(plan(cm, (0.5, 0.5, 0.0), (3.5, 0.5, 1.0), space="reeds_shepp", time_budget_s=0.5).success)
+ok = [plan(cm, (0.5, 0.5, 0.0), (3.5, 0.5, None), planner=n,
+           time_budget_s=None if PLANNERS[n].iterations else 1.0).success for n in PLANNERS]
+ok.append(plan(cm, (0.5, 0.5, 0.0), (3.5, 0.5, 1.0), space="reeds_shepp").success)
 ok.append(plan(cm, (0.5, 0.5, 0.0), (2.01, 0.5, None)).status == "invalid_goal")
 ok.append(grid_astar(cm, (0.5, 0.5), (3.5, 0.5)).success)
 print(sum(ok), len(ok))

@@ -2,7 +2,9 @@
 
 SUITE is a path to an episode YAML file or a shipped suite name in configs/eval (smoke, standard,
 fallback). Results go to --out (default runs/eval/<suite>): episodes.jsonl (one row per finished
-episode, written at once; a re-run skips finished ones), summary.json, report.md, plots/, and with
+episode, written at once; a re-run skips finished ones when they ran with the same weights on the same
+episode content, exits 2 naming a row that did not, and --fresh starts over), summary.json (every
+grounder in episodes.jsonl), report.md, plots/, and with
 --record one .rrd per episode in rrd/. Exit 0 when the suite ran (whatever the success rate), 2 on
 bad input.
 """
@@ -33,7 +35,8 @@ def parse_grounders(text: str) -> list[str]:
 
 
 def run_eval(suite: str, grounder: str = "robomap", workers: int = 1, out: Path | None = None,
-             record: bool = False, progress: bool = True, log=print, weights: Path | None = None) -> dict:
+             record: bool = False, progress: bool = True, log=print, weights: Path | None = None,
+             fresh: bool = False) -> dict:
     """The whole command as a function tests can call: returns the summary."""
     from mapnav.episodes.evaluate import make_results_dir, run_suite
     from mapnav.episodes.suite import load_suite
@@ -55,9 +58,8 @@ def run_eval(suite: str, grounder: str = "robomap", workers: int = 1, out: Path 
             if n != "oracle":
                 make_grounder(n, threads=1, **({"weights": weights} if weights is not None else {}))
     make_results_dir(out)  # an unwritable --out fails before anything is printed
-    log(f"eval: {len(s.episodes)} episode(s) from {s.path} with {', '.join(names)}; {workers} worker(s); "
-        f"results in {out}")
-    return run_suite(s, names, out, workers=workers, record=record, progress=progress, log=log, weights=weights)
+    return run_suite(s, names, out, workers=workers, record=record, progress=progress, log=log, weights=weights,
+                     fresh=fresh)
 
 
 def register(app: typer.Typer) -> None:
@@ -66,7 +68,9 @@ def register(app: typer.Typer) -> None:
         suite: str = typer.Argument(..., help="episode YAML file, or a shipped suite: smoke, standard, fallback"),
         grounder: str = typer.Option("robomap", help="robomap | point | oracle, or a comma list to compare"),
         workers: int = typer.Option(1, help="worker processes (each its own simulator)"),
-        out: Path = typer.Option(None, help="results directory (default runs/eval/<suite>); re-runs resume"),
+        out: Path = typer.Option(None, help="results directory (default runs/eval/<suite>); re-runs resume "
+                                 "when the weights and episodes match, else exit 2"),
+        fresh: bool = typer.Option(False, "--fresh", help="remove OUT's earlier results and start over"),
         record: bool = typer.Option(False, "--record", help="write one rerun .rrd per episode to OUT/rrd/"),
         weights: Path = typer.Option(None, "--weights", help="RoboMAP checkpoint for robomap/point (default: the shipped model)"),
         as_json: bool = typer.Option(False, "--json", help="print the summary as one JSON object on the last line"),
@@ -76,7 +80,7 @@ def register(app: typer.Typer) -> None:
 
         log = (lambda m: print(m, file=sys.stderr))
         summary = run_eval(suite, grounder, workers, out, record, progress=sys.stderr.isatty() or not as_json,
-                           log=log, weights=weights)
+                           log=log, weights=weights, fresh=fresh)
         if as_json:
             print(json.dumps(summary))
         else:

@@ -3,7 +3,9 @@
 Workers are spawned processes (each its own PyBullet client; torch limited to one thread when there
 are several). Every row is written, flushed and fsynced as soon as its episode finishes, so an
 interrupted run loses nothing, and a re-run with the same DIR skips the (grounder, id) pairs already
-there. Results do not depend on the worker count: each episode's run depends only on the episode.
+there when they were run with the same weights on the same episode content (mapnav.episodes.resume;
+anything else stops the run, and `fresh` starts over). summary.json covers every grounder in the
+results file. Results do not depend on the worker count: each episode's run depends only on the episode.
 """
 
 from __future__ import annotations
@@ -88,18 +90,30 @@ class _Terminated(Exception):
 
 
 def run_suite(suite: Suite, grounders: list[str], out: Path, workers: int = 1, record: bool = False,
-              progress: bool = True, log=print, weights: Path | None = None) -> dict:
-    """Run every (grounder, episode) not yet in out/episodes.jsonl; write summary, report, plots."""
+              progress: bool = True, log=print, weights: Path | None = None, fresh: bool = False) -> dict:
+    """Run every (grounder, episode) not yet in out/episodes.jsonl (with these weights and this episode
+    content; `fresh` first removes what an earlier run wrote); write summary, report, plots."""
     from mapnav.episodes.plots import plot_success_by_relation
     from mapnav.episodes.report import summarise, write_report
+    from mapnav.episodes.resume import episode_sha256, finished_keys, weights_sha256
 
     make_results_dir(out)
     results = out / RESULTS_FILE
-    # A torn last line from a killed run would corrupt the next append: rewrite the good rows first.
+    if fresh:
+        clear_results(out)
+    weights_by_grounder = {g: weights_sha256(g, weights) for g in grounders}
+    episode_hashes = {ep.id: episode_sha256(ep, suite.time_limit(ep)) for ep in suite.episodes}
     done_rows = read_results(results)
+    done = finished_keys(done_rows, suite, weights_by_grounder, results)  # a mismatch stops here, nothing written
+    # A torn last line from a killed run would corrupt the next append: rewrite the good rows first.
     if results.is_file() and len(done_rows) != len(results.read_text(encoding="utf-8").splitlines()):
         write_text_atomic(results, "".join(json.dumps(r, sort_keys=True) + "\n" for r in done_rows))
-    done = {(r["grounder"], r["id"]) for r in done_rows}
+    log(f"eval: {len(suite.episodes)} episode(s) from {suite.path} with {', '.join(grounders)}; {workers} worker(s); "
+        f"results in {out}")
+
+    def fingerprinted(row: dict) -> dict:
+        return {**row, "weights_sha256": weights_by_grounder[row["grounder"]],
+                "episode_sha256": episode_hashes[row["id"]]}
     tasks = []
     for g in grounders:
         for ep in suite.episodes:
@@ -121,21 +135,32 @@ def run_suite(suite: Suite, grounders: list[str], out: Path, workers: int = 1, r
     signal.signal(signal.SIGTERM, on_term)
     try:
         with results.open("a", encoding="utf-8") as fh:
-            _run_tasks(tasks, workers, lambda row: _append(fh, row), progress, suite.name)
+            _run_tasks(tasks, workers, lambda row: _append(fh, fingerprinted(row)), progress, suite.name)
     except _Terminated:
         raise KeyboardInterrupt from None
     finally:
         signal.signal(signal.SIGTERM, previous)
     wall = time.perf_counter() - t0
-    keep = {(g, ep.id) for g in grounders for ep in suite.episodes}
-    rows = [r for r in read_results(results) if (r["grounder"], r["id"]) in keep]
+    rows = read_results(results)  # every grounder in the file (all checked against this suite above)
     summary = summarise(rows, suite.name, wall_s=wall if tasks else None, workers=workers)
     summary["ran"] = len(tasks)
+    summary["weights_sha256"] = {r["grounder"]: r["weights_sha256"] for r in rows}
     write_text_atomic(out / SUMMARY_FILE, json.dumps(summary, indent=2) + "\n")
     write_report(out / REPORT_FILE, summary)
     plot_success_by_relation(out / "plots" / "success_by_relation.png",
                              {g: s["by_relation"] for g, s in summary["grounders"].items()})
     return summary
+
+
+def clear_results(out: Path) -> None:
+    """Remove what a run writes into `out` (results, summary, report, plots, recordings); nothing else."""
+    import shutil
+
+    for name in (RESULTS_FILE, SUMMARY_FILE, REPORT_FILE):
+        (out / name).unlink(missing_ok=True)
+    for name in ("plots", "rrd"):
+        if (out / name).is_dir():
+            shutil.rmtree(out / name)
 
 
 def _run_tasks(tasks: list[_Task], workers: int, emit, progress: bool, label: str) -> None:

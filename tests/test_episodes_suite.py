@@ -133,3 +133,25 @@ def _assert_the_fenced_instance_is_the_prominent_one(episode) -> None:
         bearing = wrap_angle(math.atan2(o.xy[1] - y, o.xy[0] - x) - yaw)
         assert abs(bearing) < half_fov, (episode.id, o.id, math.degrees(bearing))
 
+
+
+def test_dev_suite_has_standards_relation_mix_on_worlds_of_its_own(tmp_path: Path):
+    """dev is for tuning, standard for reporting: no world (generator, seed) in common, the same
+    (relation, expect) mix, val phrasings; and the file is what its generating command writes."""
+    from collections import Counter
+
+    from mapnav.episodes.suitegen import main as suitegen
+    from mapnav.tasks.phrasings import split_of
+
+    std, dev = load_suite("standard"), load_suite("dev")
+    assert not {(e.world, e.seed) for e in std.episodes} & {(e.world, e.seed) for e in dev.episodes}
+    assert all(e.world.startswith("random-") and e.seed >= 3_000_000 for e in dev.episodes)
+
+    def mix(s):
+        return Counter((e.spec.relation, e.expect) for e in s.episodes)
+
+    assert mix(dev) == mix(std)
+    assert all(split_of(e.instruction) == "val" for e in dev.episodes)
+    out = tmp_path / "dev.yaml"
+    assert suitegen(["standard", "--first-seed", "3000001", "--split", "val", "--out", str(out)]) == 0
+    assert out.read_text() == dev.path.read_text()

@@ -124,7 +124,9 @@ def _episode_where(source: str, root, index: int, field: str | None = None) -> s
     return f"{source}:{line}" if line else source
 
 
-def _check_world_and_start(ep: Episode, where: str, worlds: dict) -> None:
+def check_episode_in_world(ep: Episode, where: str, worlds: dict) -> None:
+    """MapnavError (one line, prefixed by `where`) unless the episode's world loads, its start is free and
+    its goal suits its expect there; `worlds` caches loaded worlds by (name, seed)."""
     from mapnav.sim.world import ROBOT_RADIUS, load_world
 
     key = (ep.world, ep.seed)
@@ -191,7 +193,7 @@ def suite_from_yaml(text: str, source: str = "<suite>", path: Path | None = None
         if spec.names_absent() and ep.expect != REFUSE:
             raise MapnavError(f"{_episode_where(source, root, i, 'expect')}: episode {ep.id!r}: expect: the goal "
                               f"names something absent from every world; it must expect 'refuse'")
-        _check_world_and_start(ep, _episode_where(source, root, i, "start"), worlds)
+        check_episode_in_world(ep, _episode_where(source, root, i, "start"), worlds)
     episodes = tuple(sorted(parsed.episodes, key=lambda e: e.id))
     stem = path.stem if path is not None else Path(source).stem
     return Suite(stem, path or Path(source), episodes, parsed.max_time, parsed.description)

@@ -1,18 +1,81 @@
-"""The Grounder contract: an RGB image and an instruction in, a dense affordance `Heatmap` out.
+"""The Grounder contract: a view (an RGB image, with depth and camera geometry when the robot has them)
+and an instruction in, a dense affordance `Heatmap` out.
 
-Implementations are picked by name from `GROUNDERS`: `robomap` (the learned model, the default),
-`point` (the same model collapsed to its argmax: the paper's points baseline) and `oracle` (ground
-truth from the simulator, for measuring and tests only; never a default).
+Implementations subclass `Grounder` and are picked by name from `GROUNDERS`: `robomap` (the learned
+model, the default), `point` (the same model collapsed to its argmax: the paper's points baseline) and
+`oracle` (ground truth from the simulator, for measuring and tests only; never a default). The base
+class declares everything a caller may use, with defaults, so no caller probes for attributes.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Callable, Protocol
+from typing import Callable, Sequence
 
 import numpy as np
 
 from mapnav.errors import MapnavError
+
+DEFAULT_REFUSE_THRESHOLD = 0.35  # refusal threshold on the peak confidence of a grounder with no calibrated one
+
+
+@dataclass(frozen=True)
+class Understanding:
+    """What a grounder understood an instruction to ask for (the relation and the objects filling it)."""
+
+    relation: str | None  # a tasks.spec relation name, "absent", or None: unknown
+    objects: tuple[str, ...]  # category names filling the relation's slots
+    confidence: float  # 0..1
+
+    def describe(self) -> str:
+        """e.g. "in_front_of(chair) 0.93", or "unknown"."""
+        if self.relation is None:
+            return "unknown"
+        return f"{self.relation}({', '.join(self.objects)}) {self.confidence:.2f}"
+
+
+UNKNOWN = Understanding(None, (), 0.0)
+
+
+@dataclass(frozen=True)
+class View:
+    """What a grounder looks at. The simulator's `Frame` is a View; `View(rgb=img)` is a plain image.
+
+    Frames: the camera follows OpenCV (x right, y down, z forward); `T_world_cam` maps camera-frame
+    points to world-frame points.
+    """
+
+    rgb: np.ndarray  # uint8 [H, W, 3]
+    depth: np.ndarray | None = None  # float32 [H, W], metres along the optical axis
+    K: np.ndarray | None = None  # float64 [3, 3], pinhole intrinsics in pixels
+    T_world_cam: np.ndarray | None = None  # float64 [4, 4], camera (OpenCV) -> world
+
+
+@dataclass(frozen=True)
+class GroundHeatmap:
+    """An affordance heatmap on a ground grid in the view's ground frame.
+
+    The ground frame: origin = the camera position dropped to the floor, x = the camera heading
+    projected on the floor, y = left, z up; `T_world_ground` [4, 4] is its pose in the world. Row i
+    spans x in [x_min + i * cell_size, x_min + (i + 1) * cell_size), column j spans y likewise from y_min.
+    """
+
+    values: np.ndarray  # float32 [H, W] in [0, 1]
+    cell_size: float  # metres
+    x_min: float  # metres, ground frame
+    y_min: float  # metres, ground frame
+    T_world_ground: np.ndarray  # float64 [4, 4], ground frame -> world
+
+    def to_world_points(self) -> tuple[np.ndarray, np.ndarray]:
+        """(xy_world float64 [H * W, 2] of the cell centres, values float32 [H * W])."""
+        h, w = self.values.shape
+        x = self.x_min + (np.arange(h) + 0.5) * self.cell_size  # [H]
+        y = self.y_min + (np.arange(w) + 0.5) * self.cell_size  # [W]
+        xx, yy = np.meshgrid(x, y, indexing="ij")  # [H, W]
+        xy_ground = np.stack([xx.ravel(), yy.ravel()], axis=1)  # [H * W, 2]
+        T = np.asarray(self.T_world_ground, dtype=np.float64)
+        xy_world = xy_ground @ T[:2, :2].T + T[:2, 3]
+        return xy_world, np.asarray(self.values, dtype=np.float32).ravel()
 
 
 @dataclass(frozen=True)
@@ -54,12 +117,41 @@ class Heatmap:
         return kept
 
 
-class Grounder(Protocol):
-    name: str
+class Grounder:
+    """The base of every grounder: subclasses set `name` and implement `predict`; the rest has defaults.
 
-    def predict(self, rgb: np.ndarray, instruction: str) -> Heatmap:
-        """rgb: uint8 [H, W, 3]; returns a Heatmap of the same H, W."""
-        ...
+    - `refuse_threshold`: the peak confidence below which the robot refuses (a learned grounder
+      returns the one calibrated with its weights).
+    - `prepare(instructions)`: load lazily-loaded parts and cache what the instructions need, so the
+      first `predict` is only inference (the navigator calls it before its clock starts).
+    - `predict(view, instruction)`: a Heatmap of the view's H x W.
+    - `understand(instruction)`: the relation and objects the grounder reads in the words.
+    - `predict_ground(view, instruction)`: a heatmap on the ground, or None: the navigator then
+      projects the image heatmap with the view's depth and camera pose.
+    """
+
+    name: str = "grounder"
+    refuse_threshold: float = DEFAULT_REFUSE_THRESHOLD
+
+    def prepare(self, instructions: Sequence[str]) -> None:
+        """Default: nothing to prepare."""
+
+    def predict(self, view: View, instruction: str) -> Heatmap:
+        """view.rgb: uint8 [H, W, 3]; returns a Heatmap of the same H, W."""
+        raise NotImplementedError(f"{type(self).__name__} does not implement predict(view, instruction)")
+
+    def understand(self, instruction: str) -> Understanding:
+        """Default: nothing is known about what the words ask for."""
+        return UNKNOWN
+
+    def predict_ground(self, view: View, instruction: str) -> GroundHeatmap | None:
+        """Default: no ground heatmap (the navigator projects `predict`'s image heatmap)."""
+        return None
+
+
+def as_view(view: View | np.ndarray) -> View:
+    """A View; a bare uint8 [H, W, 3] array is taken as a plain image without depth."""
+    return View(rgb=view) if isinstance(view, np.ndarray) else view
 
 
 def validate_instruction(instruction: str) -> str:

@@ -32,9 +32,9 @@ from mapnav.geometry import wrap_angle
 from mapnav.goals import ACCEPT, LOOK_AROUND, LOOK_CLOSER, GoalCandidate, RefusalPolicy, select_goals
 from mapnav.grounding import Grounder, Heatmap
 from mapnav.mapping.costmap import INSCRIBED, NO_INFORMATION, CostMap, CostmapConfig
+from mapnav.observers import NavObserver
 
 REACHED, REFUSED, FAILED = "reached", "refused", "failed"
-DEFAULT_REFUSAL_THRESHOLD = 0.35  # for grounders that do not carry their own
 
 
 @dataclass(frozen=True)
@@ -47,7 +47,7 @@ class NavConfig:
     map_half_extent_m: float = 32.0  # the costmap is a square of this half-size around the start
     k_candidates: int = 8
     min_separation_m: float = 1.0  # NMS between candidate peaks
-    refusal_threshold: float | None = None  # None: the grounder's own (`refuse_threshold`), else 0.35
+    refusal_threshold: float | None = None  # None: the grounder's own (`Grounder.refuse_threshold`)
     look_around_views: int = 6
     closer_look_ratio: float = 0.5  # below threshold after looking around, but >= this x it: drive closer first
     closer_look_m: float = 1.5  # ... until a view clears the threshold or the goal is this near
@@ -96,31 +96,44 @@ class EpisodeResult:
         return d
 
 
+@dataclass(frozen=True)
+class NavDecision:
+    """The refusal policy's verdict on the views so far (what `NavObserver.on_decision` gets)."""
+
+    action: str  # goals.ACCEPT | LOOK_AROUND | LOOK_CLOSER | REFUSE
+    confidence: float  # the best view confidence it was made on, [0, 1]
+    threshold: float
+    candidates: tuple[GoalCandidate, ...]  # ranked, best first
+    reason: str | None = None  # the refusal's reason
+
+
 class _Fallback(Exception):
     """The current candidate is given up; the reason goes into the result."""
 
+    def __init__(self, reason: str, fate: str = "unreachable") -> None:
+        super().__init__(reason)
+        self.fate = fate  # the candidate's fate for observers: unreachable | faded
+
 
 class Navigator:
-    """Drives `env`'s robot to where `grounder` says. `recorder` (mapnav.replay.Recorder) is optional."""
+    """Drives `env`'s robot to where `grounder` says; `observers` (NavObserver) watch the episode."""
 
-    def __init__(self, env, grounder: Grounder, config: NavConfig | None = None, recorder=None,
-                 log=None) -> None:
+    def __init__(self, env, grounder: Grounder, config: NavConfig | None = None,
+                 observers: "list[NavObserver] | tuple[NavObserver, ...]" = (), log=None) -> None:
         from mapnav.sim.robot import MAX_OMEGA, MAX_V
 
         self.env = env
         self.grounder = grounder
         self.config = config or NavConfig()
-        self.recorder = recorder
+        self.observers = list(observers)
         self.log = log or (lambda msg: None)
         self.max_v, self.max_omega = MAX_V, MAX_OMEGA
         start = env.pose
         h = self.config.map_half_extent_m
         self.costmap = CostMap((start.x - h, start.y - h), (2 * h, 2 * h), CostmapConfig())
         threshold = self.config.refusal_threshold
-        if threshold is None:
-            threshold = float(getattr(grounder, "refuse_threshold", DEFAULT_REFUSAL_THRESHOLD))
-        self.refusal_threshold = threshold
-        self.policy = RefusalPolicy(threshold, self.config.look_around_views, self.config.closer_look_ratio)
+        self.refusal_threshold = float(grounder.refuse_threshold if threshold is None else threshold)
+        self.policy = RefusalPolicy(self.refusal_threshold, self.config.look_around_views, self.config.closer_look_ratio)
         self.follower = RegulatedPurePursuit(MAX_V, MAX_OMEGA, FollowerConfig())
         self.goal_checker = GoalChecker(self.config.goal_tolerance_m)
         self._instruction = ""
@@ -134,31 +147,30 @@ class Navigator:
 
     def observe_and_ground(self) -> Heatmap:
         frame = self.env.observe()
-        heat = self.grounder.predict(frame.rgb, self._instruction)
+        heat = self.grounder.predict(frame, self._instruction)
+        for o in self.observers:
+            o.on_frame(frame, heat)
         self.costmap.update(frame, heat.values)
         self._last_ground_t = self.env.time
-        if self.recorder is not None:
-            self.recorder.log_frame(frame, heat.values)
-            self._log_map()
+        for o in self.observers:
+            o.on_costmap(self.costmap)
         return heat
-
-    def _log_map(self) -> None:
-        cm = self.costmap
-        known = np.nonzero((cm.cost != NO_INFORMATION) | (cm.affordance_weight > 0))
-        if len(known[0]) == 0:
-            return
-        i0, i1 = known[0].min(), known[0].max() + 1
-        j0, j1 = known[1].min(), known[1].max() + 1
-        origin = (cm.origin_xy[0] + j0 * cm.resolution, cm.origin_xy[1] + i0 * cm.resolution)
-        self.recorder.log_costmap(np.asarray(cm.cost[i0:i1, j0:j1]), cm.affordance[i0:i1, j0:j1], origin,
-                                  cm.resolution)
 
     def _event(self, text: str, level: str = "INFO") -> None:
         self.log(text)
         self._result.events.append(f"t={self.env.time:.1f}s {text}")
-        if self.recorder is not None:
-            self.recorder.set_time(self.env.time)
-            self.recorder.log_event(text, level)
+        for o in self.observers:
+            o.on_event(self.env.time, text, level)
+
+    def _goal(self, cand: GoalCandidate | None, fate: str) -> None:
+        for o in self.observers:
+            o.on_goal(self.env.time, cand, fate)
+
+    def _decided(self, decision, cands: list[GoalCandidate]) -> None:
+        nd = NavDecision(decision.action, float(decision.best_score), self.refusal_threshold, tuple(cands),
+                         None if decision.refusal is None else decision.refusal.reason)
+        for o in self.observers:
+            o.on_decision(nd)
 
     def candidates(self, exclude: list[tuple[float, float]] = ()) -> list[GoalCandidate]:
         cands = select_goals(self.costmap, self.env.pose, k=self.config.k_candidates,
@@ -189,8 +201,8 @@ class Navigator:
         self.env.step(v, omega, duration or self.config.control_dt)
         p = self.env.pose
         self._result.trajectory.append((round(self.env.time, 4), p.x, p.y, p.yaw))
-        if self.recorder is not None:
-            self.recorder.log_pose(self.env.time, p.x, p.y, p.yaw, v)
+        for o in self.observers:
+            o.on_pose(self.env.time, p.x, p.y, p.yaw, v, omega)
 
     def _time_left(self) -> float:
         self._check_wall()
@@ -220,13 +232,19 @@ class Navigator:
             self._grid = (self.costmap.frames, GridCostmap(cost, origin, res))
         return self._grid[1]
 
-    def _plan(self, cand: GoalCandidate):
+    def plan(self, cand: GoalCandidate):
+        """A path from the robot's pose to `cand` on the current map (planners.PlanResult); observers
+        see every successful plan."""
         from planners import plan
 
         p = self.env.pose
-        return plan(self._planner_grid(), (p.x, p.y, p.yaw), (cand.x, cand.y, None),
-                    planner=self.config.planner, time_budget_s=self.config.planning_budget_s,
-                    seed=self.config.seed)
+        res = plan(self._planner_grid(), (p.x, p.y, p.yaw), (cand.x, cand.y, None),
+                   planner=self.config.planner, time_budget_s=self.config.planning_budget_s,
+                   seed=self.config.seed)
+        if res.success:
+            for o in self.observers:
+                o.on_plan(cand, res.path)
+        return res
 
     def _path_still_free(self, path: np.ndarray) -> bool:
         from planners.traversal import polyline_is_free
@@ -314,7 +332,7 @@ class Navigator:
                     self.observe_and_ground()  # the closest view of the goal decides whether it still holds
                     faded, _ = self._faded(cand, support, exclude)
                     if faded is not None:
-                        raise _Fallback(f"at the goal, {faded}")
+                        raise _Fallback(f"at the goal, {faded}", "faded")
                 return cand
             if self.env.time - self._last_ground_t >= cfg.reground_every_s:
                 heat = self.observe_and_ground()
@@ -323,7 +341,7 @@ class Navigator:
                     return cand
                 faded, now = self._faded(cand, support, exclude)
                 if faded is not None:
-                    raise _Fallback(faded)
+                    raise _Fallback(faded, "faded")
                 support = max(support, now)
                 goal_cost = self.costmap.cost_at((cand.x, cand.y))
                 blocked = INSCRIBED <= goal_cost < NO_INFORMATION
@@ -331,29 +349,26 @@ class Navigator:
                 if (blocked and moves < 2 * cfg.max_refinements) or (near and refinements < cfg.max_refinements):
                     # A goal the new map puts on an obstacle is re-placed by the same peak before giving up.
                     new = self._refined(cand, blocked=blocked)
-                    res = self._plan(new) if new is not None else None
+                    res = self.plan(new) if new is not None else None
                     if res is not None and res.success:
                         refinements += 0 if blocked else 1
                         moves += 1
                         self._event(f"goal {'re-placed off the obstacle' if blocked else 'refined'} to "
                                     f"({new.x:.2f}, {new.y:.2f}), {math.hypot(new.x - cand.x, new.y - cand.y):.2f} m "
                                     "from the last")
+                        self._goal(new, "refined")
                         cand, path = new, res.path
                         self.follower.reset()
-                        if self.recorder is not None:
-                            self.recorder.log_path(path)
                         continue
                     if blocked:
                         raise _Fallback("its goal became occupied in the updated map")
                 if not self._path_still_free(path):
                     self._event("the map changed under the path: replanning")
-                    res = self._plan(cand)
+                    res = self.plan(cand)
                     if not res.success:
                         raise _Fallback(f"replanning failed: {res.reason}")
                     path = res.path
                     self.follower.reset()
-                    if self.recorder is not None:
-                        self.recorder.log_path(path)
             if progress.is_stuck(pose, self.env.time):
                 if n_recoveries >= cfg.max_recoveries:
                     raise _Fallback(f"stuck after {n_recoveries} recoveries")
@@ -365,7 +380,7 @@ class Navigator:
                         self._step(v, w)
                 progress.reset()
                 self.observe_and_ground()
-                res = self._plan(cand)
+                res = self.plan(cand)
                 if not res.success:
                     raise _Fallback(f"replanning after recovery failed: {res.reason}")
                 path = res.path
@@ -388,13 +403,11 @@ class Navigator:
         for cand in cands[:3]:
             if not self.reachable(cand):
                 continue
-            res = self._plan(cand)
+            res = self.plan(cand)
             if not res.success:
                 continue
             self._event(f"best match {best:.2f} < {self.refusal_threshold:.2f} after looking around: "
                         f"a closer look at ({cand.x:.2f}, {cand.y:.2f})")
-            if self.recorder is not None:
-                self.recorder.log_path(res.path)
             try:
                 self._drive(cand, res.path, until=enough)
             except _Fallback as fb:
@@ -413,15 +426,13 @@ class Navigator:
 
         self._instruction = validate_instruction(instruction)
         t_wall = self._t_wall0 = time.perf_counter()
-        name = getattr(self.grounder, "name", type(self.grounder).__name__)
-        self._result = r = EpisodeResult(outcome=FAILED, reason="", grounder=name, confidence=0.0, goal_xy=None)
+        self._result = r = EpisodeResult(outcome=FAILED, reason="", grounder=self.grounder.name, confidence=0.0,
+                                         goal_xy=None)
         p = self.env.pose
         r.trajectory.append((round(self.env.time, 4), p.x, p.y, p.yaw))
         try:
-            self._run(r, t_wall)
-        except TimeoutError as exc:
-            r.outcome, r.reason = FAILED, str(exc)
-        except RuntimeError as exc:
+            self._run(r)
+        except (TimeoutError, RuntimeError) as exc:
             r.outcome, r.reason = FAILED, str(exc)
         r.collisions = self.env.collisions
         traj = np.asarray(r.trajectory)[:, 1:3]
@@ -430,13 +441,13 @@ class Navigator:
         r.wall_s = round(time.perf_counter() - t_wall, 3)
         level = "INFO" if r.outcome == REACHED else "WARN"
         self._event(f"{r.outcome}: {r.reason}", level)
+        for o in self.observers:
+            o.on_end(r)
         return r
 
-    def _run(self, r: EpisodeResult, t_wall: float) -> None:
+    def _run(self, r: EpisodeResult) -> None:
         cfg = self.config
-        prepare = getattr(self.grounder, "prepare", None)
-        if prepare is not None:  # load lazily-loaded parts (the text encoder) before the clock starts
-            prepare(self._instruction)
+        self.grounder.prepare([self._instruction])  # lazily-loaded parts (the text encoder) before the clock starts
         t0 = time.perf_counter()
         heat = self.observe_and_ground()
         r.first_peak_uv = (heat.peak.u, heat.peak.v)
@@ -446,6 +457,7 @@ class Navigator:
         cands = self.candidates()
         best = views_peak if cands else None
         decision = self.policy.decide(best, looked_around=False)
+        self._decided(decision, cands)
         grounding_ms = (time.perf_counter() - t0) * 1000.0
         if decision.action == LOOK_AROUND:
             r.looked_around = True
@@ -458,19 +470,19 @@ class Navigator:
             cands = self.candidates()
             best = views_peak if cands else None
             decision = self.policy.decide(best, looked_around=True)
+            self._decided(decision, cands)
         if decision.action == LOOK_CLOSER:
             r.looked_closer = True
             views_peak = max(views_peak, self._look_closer(cands, decision.best_score))
             cands = self.candidates()
             best = views_peak if cands else None
             decision = self.policy.decide(best, looked_around=True, looked_closer=True)
+            self._decided(decision, cands)
         r.confidence = round(float(decision.best_score), 4)
         r.candidates = [{"rank": c.rank, "x": round(c.x, 3), "y": round(c.y, 3), "score": round(c.score, 4)}
                         for c in cands]
-        if self.recorder is not None:
-            self.recorder.log_confidence(decision.best_score)
-            self.recorder.log_candidates(cands)
         if decision.action != ACCEPT:
+            self._goal(cands[0] if cands else None, "refused")
             r.outcome, r.reason = REFUSED, decision.refusal.reason
             r.decision_ms = round(grounding_ms, 2)
             return
@@ -489,7 +501,7 @@ class Navigator:
             cand = cands[0]
             t_plan = time.perf_counter()
             enclosed = not self.reachable(cand)
-            res = None if enclosed else self._plan(cand)
+            res = None if enclosed else self.plan(cand)
             if first_plan:
                 r.decision_ms = round(grounding_ms + (time.perf_counter() - t_plan) * 1000.0, 2)
             try:
@@ -503,9 +515,9 @@ class Navigator:
                 r.goal_xy = (round(cand.x, 3), round(cand.y, 3))
                 self._event(f"planned {res.length_m:.2f} m to candidate #{cand.rank} "
                             f"({cand.x:.2f}, {cand.y:.2f}) score {cand.score:.2f} in {res.planning_ms:.0f} ms")
-                if self.recorder is not None:
-                    self.recorder.log_path(res.path)
+                self._goal(cand, "chosen")
                 cand = self._drive(cand, res.path, exclude=failed)
+                self._goal(cand, "reached")
                 r.goal_xy = (round(cand.x, 3), round(cand.y, 3))
                 r.outcome = REACHED
                 r.reason = f"reached candidate #{cand.rank} (score {cand.score:.2f}) within {cfg.goal_tolerance_m} m"
@@ -516,9 +528,8 @@ class Navigator:
                 r.fallbacks.append({"rank": cand.rank, "goal_xy": [round(cand.x, 3), round(cand.y, 3)],
                                     "score": round(cand.score, 4), "reason": str(fb)})
                 self._event(f"fallback: candidate #{cand.rank} given up ({fb})", "WARN")
+                self._goal(cand, fb.fate)
                 if len(r.fallbacks) > cfg.max_fallbacks:
                     r.outcome, r.reason = FAILED, f"gave up after {len(r.fallbacks)} fallbacks"
                     return
                 cands = [c for c in self.candidates(exclude=failed) if c.score >= self.refusal_threshold * 0.5]
-                if self.recorder is not None:
-                    self.recorder.log_candidates(cands)

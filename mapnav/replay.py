@@ -17,6 +17,7 @@ import numpy as np
 
 from mapnav.errors import MapnavError
 from mapnav.fileio import check_writable_file
+from mapnav.observers import NavObserver
 
 TIMELINE = "sim_time"
 
@@ -69,8 +70,11 @@ def _blueprint():
     )
 
 
-class Recorder:
-    """Logs one run to `path` (.rrd). Use as a context manager so Ctrl-C still closes the file."""
+class Recorder(NavObserver):
+    """Logs one run to `path` (.rrd). Use as a context manager so Ctrl-C still closes the file.
+
+    As a navigator observer it records what the `on_*` hooks report; the `log_*` methods write one
+    entity each."""
 
     def __init__(self, path: str | Path, name: str = "mapnav") -> None:
         import rerun as rr
@@ -86,7 +90,47 @@ class Recorder:
         self.rec.save(str(self._tmp), default_blueprint=_blueprint())
         self.rec.send_recording_name(name)
         self._trajectory: list[tuple[float, float]] = []
+        self._candidates: list = []  # the candidates shown now (GoalCandidate)
         self._closed = False
+
+    # ---- navigator hooks (NavObserver) -----------------------------------------------------
+
+    def on_frame(self, frame, heatmap) -> None:
+        self.log_frame(frame, heatmap.values)
+
+    def on_costmap(self, costmap) -> None:
+        """The costmap's known part only (cells observed or with affordance), cropped to its bounding box."""
+        from mapnav.mapping.costmap import NO_INFORMATION
+
+        cm = costmap
+        known = np.nonzero((cm.cost != NO_INFORMATION) | (cm.affordance_weight > 0))
+        if len(known[0]) == 0:
+            return
+        i0, i1 = known[0].min(), known[0].max() + 1
+        j0, j1 = known[1].min(), known[1].max() + 1
+        origin = (cm.origin_xy[0] + j0 * cm.resolution, cm.origin_xy[1] + i0 * cm.resolution)
+        self.log_costmap(np.asarray(cm.cost[i0:i1, j0:j1]), cm.affordance[i0:i1, j0:j1], origin, cm.resolution)
+
+    def on_decision(self, decision) -> None:
+        self.log_confidence(decision.confidence)
+        self._candidates = list(decision.candidates)
+        self.log_candidates(self._candidates)
+
+    def on_plan(self, candidate, path) -> None:
+        self.log_path(path)
+
+    def on_pose(self, t, x, y, yaw, v, omega) -> None:
+        self.log_pose(t, x, y, yaw, v)
+
+    def on_event(self, t, text, level) -> None:
+        self.set_time(t)
+        self.log_event(text, level)
+
+    def on_goal(self, t, candidate, fate) -> None:
+        if fate in ("unreachable", "faded") and candidate is not None:
+            self.set_time(t)
+            self._candidates = [c for c in self._candidates if c.peak_xy != candidate.peak_xy]
+            self.log_candidates(self._candidates)
 
     # ---- timeline --------------------------------------------------------------------------
 

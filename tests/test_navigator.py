@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from mapnav.grounding import Heatmap, make_grounder
+from mapnav.grounding import DEFAULT_REFUSE_THRESHOLD, Grounder, Heatmap, make_grounder
 from mapnav.navigator import REACHED, REFUSED, NavConfig, Navigator
 from mapnav.sim.env import SimEnv
 from mapnav.sim.world import load_world, load_world_file
@@ -20,13 +20,13 @@ from mapnav.tasks.regions import evaluate
 FIXTURES = Path(__file__).parent / "fixtures"
 
 
-def _run(world, instruction, grounder_factory=None, config=None, recorder=None):
+def _run(world, instruction, grounder_factory=None, config=None, observers=()):
     with SimEnv(world) as env:
         env.reset()
         start = env.pose
         oracle = make_grounder("oracle", world=world, start=start, frame_source=env.observe)
         grounder = grounder_factory(oracle) if grounder_factory else oracle
-        result = Navigator(env, grounder, config or NavConfig(max_time_s=60.0), recorder=recorder).run(instruction)
+        result = Navigator(env, grounder, config or NavConfig(max_time_s=60.0), observers=observers).run(instruction)
         return result, start
 
 
@@ -48,15 +48,13 @@ def test_absent_target_looks_around_then_refuses():
     result, _ = _run(world, "go to the grand piano")
     assert result.outcome == REFUSED
     assert result.looked_around
-    from mapnav.navigator import DEFAULT_REFUSAL_THRESHOLD
-
-    assert result.confidence < DEFAULT_REFUSAL_THRESHOLD
+    assert result.confidence < DEFAULT_REFUSE_THRESHOLD
     assert "below the threshold" in result.reason or "nothing" in result.reason
     # It turned in place only: rotation, no travel.
     assert result.path_length < 0.1
 
 
-class _PreferRight:
+class _PreferRight(Grounder):
     """Test grounder: the oracle's heatmap, with the right half of the image scored 1.0 and the left
     0.8, so the fenced rug (on the right) is the best candidate and the open one the second."""
 
@@ -65,8 +63,8 @@ class _PreferRight:
     def __init__(self, oracle) -> None:
         self.oracle = oracle
 
-    def predict(self, rgb, instruction):
-        values = self.oracle.predict(rgb, instruction).values.copy()
+    def predict(self, view, instruction):
+        values = self.oracle.predict(view, instruction).values.copy()
         values[:, : values.shape[1] // 2] *= 0.8
         return Heatmap(values)
 
@@ -85,7 +83,7 @@ def test_fallback_when_the_best_region_is_fenced_off():
     assert world.object("rug_open").footprint().buffer(0.25).contains(Point(x, y)), (x, y)
 
 
-class _FalsePeakFromAfar:
+class _FalsePeakFromAfar(Grounder):
     """Test grounder: the oracle's heatmap at 0.8, plus a hot (1.0) patch of floor to the front left in
     the first view only, the way a learned model's false peak is hot from afar and cold up close."""
 
@@ -95,8 +93,8 @@ class _FalsePeakFromAfar:
         self.oracle = oracle
         self.calls = 0
 
-    def predict(self, rgb, instruction):
-        values = self.oracle.predict(rgb, instruction).values * 0.8
+    def predict(self, view, instruction):
+        values = self.oracle.predict(view, instruction).values * 0.8
         if self.calls == 0:
             values[125:140, 5:50] = 1.0
         self.calls += 1
@@ -120,7 +118,7 @@ def test_a_goal_whose_peak_fades_on_closer_views_is_left_for_the_next():
     assert not region.contains(*stuck.trajectory[-1][1:3])
 
 
-class _UnsureFromAfar:
+class _UnsureFromAfar(Grounder):
     """Test grounder: the oracle's heatmap scaled to `far` for the first `views` calls (the start view
     and the look-around) and to `near` after, the way a learned model is surer up close."""
 
@@ -130,10 +128,10 @@ class _UnsureFromAfar:
         self.oracle, self.far, self.near, self.views = oracle, far, near, views
         self.calls = 0
 
-    def predict(self, rgb, instruction):
+    def predict(self, view, instruction):
         scale = self.far if self.calls < self.views else self.near
         self.calls += 1
-        return Heatmap(self.oracle.predict(rgb, instruction).values * scale)
+        return Heatmap(self.oracle.predict(view, instruction).values * scale)
 
 
 def test_a_far_unsure_match_is_looked_at_closer_before_refusing():
@@ -188,7 +186,7 @@ def test_recording_holds_the_entities(tmp_path):
     world = load_world("sweepers")
     path = tmp_path / "run.rrd"
     with Recorder(path) as rec:
-        result, _ = _run(world, "free space between the sweepers", recorder=rec)
+        result, _ = _run(world, "free space between the sweepers", observers=[rec])
     assert result.outcome == REACHED
     assert path.is_file() and not list(tmp_path.glob(".*.tmp"))
     reader = RrdReader(str(path))

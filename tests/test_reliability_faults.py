@@ -14,7 +14,7 @@ import subprocess
 import time
 from pathlib import Path
 
-from mapnav.grounding import make_grounder
+from mapnav.grounding import Grounder, make_grounder
 from mapnav.navigator import FAILED, NavConfig, Navigator
 from mapnav.sim.env import SimEnv
 from mapnav.sim.world import load_world
@@ -36,15 +36,15 @@ start: [1.0, 4.0, -0.5]
 """
 
 
-class _Faulting:
+class _Faulting(Grounder):
     """Forwards to the oracle; `fault(env)` runs once, after the first heatmap (mid-run, before driving)."""
 
     def __init__(self, inner, env, fault) -> None:
         self.inner, self.env, self.fault, self.name = inner, env, fault, "oracle"
         self.calls = 0
 
-    def predict(self, rgb, instruction):
-        heat = self.inner.predict(rgb, instruction)
+    def predict(self, view, instruction):
+        heat = self.inner.predict(view, instruction)
         self.calls += 1
         if self.calls == 1:
             self.fault(self.env)

@@ -16,7 +16,7 @@ import torch
 from torch import nn
 
 from mapnav.errors import MapnavError
-from mapnav.grounding import Heatmap
+from mapnav.grounding import Grounder, Heatmap, View
 from mapnav.robomap import benchmark as bm
 from mapnav.robomap.backbone import BackboneConfig
 from mapnav.robomap.dataset import KIND_BOX, KIND_EMPTY, KIND_MASK, Sample, write_shard
@@ -72,13 +72,13 @@ class RedChannelHeat(nn.Module):
         return torch.logit(red.clamp(0.0, 1.0))
 
 
-class RedGrounder:
+class RedGrounder(Grounder):
     """A Grounder (predict contract) with the same heatmap, for the per-sample path."""
 
     name = "red"
 
-    def predict(self, rgb: np.ndarray, instruction: str) -> Heatmap:
-        return Heatmap(rgb[..., 0].astype(np.float32) / 255.0)
+    def predict(self, view: View, instruction: str) -> Heatmap:
+        return Heatmap(view.rgb[..., 0].astype(np.float32) / 255.0)
 
 
 @pytest.fixture(scope="module")
@@ -132,9 +132,9 @@ class RecordingGrounder(RedGrounder):
     def __init__(self) -> None:
         self.heard: list[str] = []
 
-    def predict(self, rgb: np.ndarray, instruction: str) -> Heatmap:
+    def predict(self, view: View, instruction: str) -> Heatmap:
         self.heard.append(instruction)
-        return super().predict(rgb, instruction)
+        return super().predict(view, instruction)
 
 
 def test_train_wording_rewords_every_parsable_instruction_with_a_train_template(tmp_path):

@@ -168,8 +168,8 @@ def bench_world(case, grounder, trained: bool, frames: int, planner_names: list[
         for rnd in range(frames + 1):  # round 0 warms up (text embedding, first allocations)
             frame, t_render = _timed(env.observe)
             current["frame"] = frame
-            heat, t_ground = _timed(lambda: grounder.predict(frame.rgb, case.instruction))
-            map_heat = heat.values if trained else oracle.predict(frame.rgb, case.instruction).values
+            heat, t_ground = _timed(lambda: grounder.predict(frame, case.instruction))
+            map_heat = heat.values if trained else oracle.predict(frame, case.instruction).values
             (xy, _), t_proj = _timed(lambda: project_heatmap(map_heat, frame))
             if rnd >= 1 and rnd <= projection_loop_rounds:
                 (xy_loop, _), t_loop = _timed(lambda: project_heatmap_loop(map_heat, frame))
@@ -186,7 +186,7 @@ def bench_world(case, grounder, trained: bool, frames: int, planner_names: list[
                 cand = cands[0]
                 _, t_reach = _timed(lambda: nav.reachable(cand))
                 grid, t_grid = _timed(lambda: GridCostmap(*nav.costmap.planner_grid()))
-                res, t_plan = _timed(lambda: nav._plan(cand))  # what the navigator runs: grid + plan()
+                res, t_plan = _timed(lambda: nav.plan(cand))  # what the navigator runs: grid + plan()
                 if res.success:
                     path = res.path
                     plan_lengths.append(float(res.length_m))

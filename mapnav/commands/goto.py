@@ -73,7 +73,7 @@ def run_goto(instruction: str, world: str, seed: int = 0, start: str | None = No
 
             recorder = Recorder(record, name=f"goto {instruction!r} in {w.name}")
         try:
-            nav = Navigator(env, g, cfg, recorder=recorder, log=log)
+            nav = Navigator(env, g, cfg, observers=[recorder] if recorder is not None else [], log=log)
             log(f"goto: {instruction!r} in {w.name} from ({start_pose.x:.2f}, {start_pose.y:.2f}, "
                 f"{start_pose.yaw:.2f}) with the {grounder} grounder, {planner} planner")
             result = nav.run(instruction)

@@ -109,7 +109,7 @@ def register(app: typer.Typer) -> None:
         import numpy as np
 
         from mapnav.errors import MapnavError
-        from mapnav.grounding import make_grounder, validate_instruction
+        from mapnav.grounding import View, make_grounder, validate_instruction
         from mapnav.replay import heatmap_overlay
         from mapnav.robomap.benchmark import refuse_threshold
 
@@ -119,9 +119,8 @@ def register(app: typer.Typer) -> None:
         rgb = read_rgb(image)
         _encode(Path(out), np.zeros((2, 2, 3), np.uint8))  # a bad --out fails before the model loads
         g = make_grounder(grounder, weights=weights)
-        heat = g.predict(rgb, text)  # Heatmap [H, W] at the image's size
-        doc = getattr(getattr(g, "inner", g), "checkpoint", None)
-        threshold, source = refuse_threshold(doc)
+        heat = g.predict(View(rgb=rgb), text)  # Heatmap [H, W] at the image's size
+        threshold, source = refuse_threshold(g.checkpoint)
         h, w = rgb.shape[:2]
         min_dist = max(1, round(PEAK_MIN_DISTANCE_224 * max(h, w) / 224))
         peaks = heat.peaks(k=top, min_distance=min_dist)

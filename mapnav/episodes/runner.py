@@ -19,45 +19,26 @@ import numpy as np
 from mapnav.episodes.metrics import EpisodeMeasurements, measure_all
 from mapnav.episodes.suite import Episode
 from mapnav.navigator import Navigator
+from mapnav.observers import NavObserver
 
 # Fields of a results row whose values depend on wall-clock time (excluded when comparing runs).
 WALL_CLOCK_FIELDS = ("wall_s", "decision_ms")
 
 
-class _FirstHeatmap:
-    """Forwards to a grounder and keeps its first heatmap (float32 [H, W]), for grounding plots."""
+class EvalCapture(NavObserver):
+    """Keeps what the failure plots draw: the first heatmap (float32 [H, W]) and every plan's path (xy [N, 2])."""
 
-    def __init__(self, inner) -> None:
-        self.inner = inner
-        self.name = getattr(inner, "name", type(inner).__name__)
-        self.first: np.ndarray | None = None
-
-    def __getattr__(self, name: str):
-        # Everything else (the calibrated `refuse_threshold`, `prepare`) is the inner grounder's: an
-        # evaluation must decide exactly as `mapnav goto` does with the same grounder.
-        if name == "inner":
-            raise AttributeError(name)
-        return getattr(self.inner, name)
-
-    def predict(self, rgb, instruction):
-        heat = self.inner.predict(rgb, instruction)
-        if self.first is None:
-            self.first = np.asarray(heat.values, dtype=np.float32).copy()
-        return heat
-
-
-class _PathKeepingNavigator(Navigator):
-    """The Navigator, keeping every successful plan's path (xy [N, 2]) for the failure plots."""
-
-    def __init__(self, *args, **kwargs) -> None:
-        super().__init__(*args, **kwargs)
+    def __init__(self) -> None:
+        self.first_heatmap: np.ndarray | None = None
         self.planned_paths: list[np.ndarray] = []
 
-    def _plan(self, cand):
-        res = super()._plan(cand)
-        if res.success and res.path is not None:
-            self.planned_paths.append(np.asarray(res.path)[:, :2].copy())
-        return res
+    def on_frame(self, frame, heatmap) -> None:
+        if self.first_heatmap is None:
+            self.first_heatmap = np.asarray(heatmap.values, dtype=np.float32).copy()
+
+    def on_plan(self, candidate, path) -> None:
+        if path is not None:
+            self.planned_paths.append(np.asarray(path)[:, :2].copy())
 
 
 def _finite_or_none(x: float | None, digits: int = 4) -> float | None:
@@ -112,13 +93,16 @@ def run_episode(episode: Episode, grounder: str, time_limit_s: float, *, cache: 
         start = env.pose
         region = evaluate(spec, world, start)
         start_frame = env.observe()
-        g = _FirstHeatmap(make_episode_grounder(grounder, episode, world, env, cache, threads, weights))
+        g = make_episode_grounder(grounder, episode, world, env, cache, threads, weights)
+        capture = EvalCapture()
+        observers: list[NavObserver] = [capture]
         if record_path is not None:
             from mapnav.replay import Recorder
 
             recorder = Recorder(record_path, name=f"{episode.id} ({grounder}): {episode.instruction!r}")
+            observers.append(recorder)
         cfg = NavConfig(max_time_s=time_limit_s, seed=episode.seed)
-        nav = _PathKeepingNavigator(env, g, cfg, recorder=recorder)
+        nav = Navigator(env, g, cfg, observers=observers)
         try:
             result = nav.run(episode.instruction)
         except BaseException:
@@ -134,8 +118,8 @@ def run_episode(episode: Episode, grounder: str, time_limit_s: float, *, cache: 
         d_t = 0.0 if region.contains(fx, fy) else field.distance_from(fx, fy)
     else:
         field, l, d_t = None, math.inf, math.inf
-    hit = _grounding_hit(result.first_peak_uv, region, start_frame,
-                         None if g.first is None else g.first.shape)
+    first = capture.first_heatmap
+    hit = _grounding_hit(result.first_peak_uv, region, start_frame, None if first is None else first.shape)
     m = EpisodeMeasurements(
         expect=episode.expect, outcome=result.outcome, final_xy=(fx, fy),
         inside_region=region.present and region.contains(fx, fy), euclidean_to_region=region.distance_to(fx, fy),
@@ -164,7 +148,7 @@ def run_episode(episode: Episode, grounder: str, time_limit_s: float, *, cache: 
     if plot_path is not None and not row["success"]:
         from mapnav.episodes.plots import plot_episode
 
-        plot_episode(plot_path, world, region, start, np.asarray(result.trajectory)[:, 1:3], nav.planned_paths,
-                     start_frame, g.first, row)
+        plot_episode(plot_path, world, region, start, np.asarray(result.trajectory)[:, 1:3], capture.planned_paths,
+                     start_frame, first, row)
         row["plot"] = str(plot_path)
     return row

@@ -29,6 +29,7 @@ from typing import Any
 import numpy as np
 
 from mapnav.errors import MapnavError
+from mapnav.grounding import View
 
 DEFAULT_THRESHOLD = 0.5
 BATCH = 32
@@ -57,19 +58,24 @@ def refuse_threshold(checkpoint: dict[str, Any] | None) -> tuple[float, str]:
 # --- evaluation --------------------------------------------------------------------------------------
 
 def _model_and_text(model_or_grounder, text_encoder):
-    """(RoboMapModel or None, text encoder, grounder or None, checkpoint doc or None)."""
+    """(RoboMapModel or None, text encoder, grounder or None, checkpoint doc or None).
+
+    The robomap grounder is scored through its model in batches (the same heatmaps); any other
+    Grounder per sample through `predict`."""
+    from mapnav.grounding import Grounder
+    from mapnav.robomap.grounder import PointGrounder, RobomapGrounder
     from mapnav.robomap.model import RoboMapModel
 
-    inner = getattr(model_or_grounder, "inner", None)  # the point grounder wraps a robomap grounder
-    if isinstance(model_or_grounder, RoboMapModel):
-        return model_or_grounder, text_encoder, None, None
-    if isinstance(getattr(model_or_grounder, "model", None), RoboMapModel) and inner is None:
-        g = model_or_grounder
-        return g.model, text_encoder or g.text, None, getattr(g, "checkpoint", None)
-    if hasattr(model_or_grounder, "predict"):
-        doc = getattr(inner if inner is not None else model_or_grounder, "checkpoint", None)
-        return None, None, model_or_grounder, doc
-    raise MapnavError(f"cannot evaluate a {type(model_or_grounder).__name__}: pass a RoboMapModel or a Grounder")
+    g = model_or_grounder
+    if isinstance(g, RoboMapModel):
+        return g, text_encoder, None, None
+    if isinstance(g, RobomapGrounder):
+        return g.model, text_encoder or g.text, None, g.checkpoint
+    if isinstance(g, PointGrounder):
+        return None, None, g, g.checkpoint
+    if isinstance(g, Grounder):
+        return None, None, g, None
+    raise MapnavError(f"cannot evaluate a {type(g).__name__}: pass a RoboMapModel or a Grounder")
 
 
 WORDINGS = ("as_is", "train")
@@ -187,7 +193,7 @@ def evaluate_grounding(model_or_grounder, data_dir: str | Path, split: str = "va
                         t_emb = torch.stack([emb[int(ds.text_ids[lo + j])] for j in js])  # [B, (1 + T,) 384]
                         heat = model.heatmap(model(model.normalise(img), t_emb))[:, 0].numpy()  # [B, 224, 224]
                 else:
-                    heat = np.stack([np.asarray(grounder.predict(r, t).values, dtype=np.float32)
+                    heat = np.stack([np.asarray(grounder.predict(View(rgb=r), t).values, dtype=np.float32)
                                      for r, t in zip(rgb, texts)])
                 for k, j in enumerate(js):
                     rows[str(d["relation"][j])].append(_score(heat[k], evals[k]))

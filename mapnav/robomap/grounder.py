@@ -1,6 +1,6 @@
 """The user-facing RoboMAP grounders: numpy uint8 image + instruction in, `Heatmap` out (SamPredictor style).
 
-`robomap`: the learned model. Any image size is resized to 224 x 224 for the model and the heatmap is
+`robomap`: the learned model (`view.rgb` only; depth and camera pose are not inputs). Any image size is resized to 224 x 224 for the model and the heatmap is
 resized back to the input's H x W. Text embeddings are cached per instruction; inference runs under
 torch.inference_mode on 2 threads.
 `point`: the same model collapsed to its argmax, a single small Gaussian (sigma = POINT_SIGMA at 224 px)
@@ -10,11 +10,12 @@ at the peak scaled to the peak's value: the paper's points baseline, with the sa
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Sequence
 
 import numpy as np
 
 from mapnav.errors import MapnavError
-from mapnav.grounding import Heatmap, register_grounder, validate_instruction
+from mapnav.grounding import Grounder, Heatmap, View, as_view, register_grounder, validate_instruction
 
 SHIPPED_WEIGHTS = Path(__file__).parent / "weights" / "robomap-sim-small.safetensors"
 MODEL_SIZE = 224
@@ -28,7 +29,7 @@ def _check_rgb(rgb: np.ndarray) -> np.ndarray:
 
 
 @register_grounder("robomap")
-class RobomapGrounder:
+class RobomapGrounder(Grounder):
     name = "robomap"
 
     def __init__(self, weights: Path | str | None = None, threads: int = 2, text_encoder=None) -> None:
@@ -53,9 +54,10 @@ class RobomapGrounder:
 
         return refuse_threshold(self.checkpoint)[0]
 
-    def prepare(self, instruction: str) -> None:
-        """Load the text encoder and embed `instruction` now, so the first predict() is only inference."""
-        self._text_embedding(validate_instruction(instruction))
+    def prepare(self, instructions: Sequence[str]) -> None:
+        """Load the text encoder and embed the instructions now, so the first predict() is only inference."""
+        for instruction in instructions:
+            self._text_embedding(validate_instruction(instruction))
 
     def _text_embedding(self, instruction: str):
         import torch
@@ -79,8 +81,8 @@ class RobomapGrounder:
             logits = self.model(self.model.normalise(img), self._text_embedding(text))
             return self.model.heatmap(logits)[0, 0].numpy().astype(np.float32)
 
-    def predict(self, rgb: np.ndarray, instruction: str) -> Heatmap:
-        rgb = _check_rgb(rgb)
+    def predict(self, view: View, instruction: str) -> Heatmap:
+        rgb = _check_rgb(as_view(view).rgb)
         heat = self.heatmap_224(rgb, instruction)
         return Heatmap(_resize_back(heat, rgb.shape[:2]))
 
@@ -94,25 +96,29 @@ def _resize_back(heat: np.ndarray, hw: tuple[int, int]) -> np.ndarray:
 
 
 @register_grounder("point")
-class PointGrounder:
+class PointGrounder(Grounder):
     """The learned model's argmax only: one sharp Gaussian of height = the peak value."""
 
     name = "point"
 
     def __init__(self, weights: Path | str | None = None, threads: int = 2, text_encoder=None) -> None:
-        self.inner = RobomapGrounder(weights=weights, threads=threads, text_encoder=text_encoder)
+        self.robomap = RobomapGrounder(weights=weights, threads=threads, text_encoder=text_encoder)
+
+    @property
+    def checkpoint(self) -> dict:
+        return self.robomap.checkpoint
 
     @property
     def refuse_threshold(self) -> float:
-        return self.inner.refuse_threshold
+        return self.robomap.refuse_threshold
 
-    def prepare(self, instruction: str) -> None:
-        self.inner.prepare(instruction)
+    def prepare(self, instructions: Sequence[str]) -> None:
+        self.robomap.prepare(instructions)
 
-    def predict(self, rgb: np.ndarray, instruction: str) -> Heatmap:
+    def predict(self, view: View, instruction: str) -> Heatmap:
         from mapnav.robomap.synthesis import point_heatmap
 
-        rgb = _check_rgb(rgb)
-        peak = Heatmap(self.inner.heatmap_224(rgb, instruction)).peak
+        rgb = _check_rgb(as_view(view).rgb)
+        peak = Heatmap(self.robomap.heatmap_224(rgb, instruction)).peak
         single = point_heatmap(np.array([[peak.u + 0.5, peak.v + 0.5]]), (MODEL_SIZE, MODEL_SIZE)) * peak.value
         return Heatmap(_resize_back(single.astype(np.float32), rgb.shape[:2]))

@@ -12,10 +12,13 @@ from typing import Mapping
 import numpy as np
 
 from mapnav.geometry import Pose2D
+from mapnav.grounding import View
 
 
-@dataclass(frozen=True)
-class Frame:
+@dataclass(frozen=True, kw_only=True)
+class Frame(View):
+    """A camera frame: a View with depth, segmentation and the pose it was taken from."""
+
     rgb: np.ndarray  # uint8 [H, W, 3]
     depth: np.ndarray  # float32 [H, W], metres along the optical axis (camera z); >= far means no hit
     seg: np.ndarray  # int32 [H, W], PyBullet body id per pixel, -1 where nothing was hit

@@ -14,7 +14,7 @@ import numpy as np
 
 from mapnav.errors import MapnavError
 from mapnav.geometry import Pose2D
-from mapnav.grounding import Heatmap, register_grounder, validate_instruction
+from mapnav.grounding import Grounder, Heatmap, View, as_view, register_grounder, validate_instruction
 from mapnav.robomap.synthesis import mask_heatmap
 from mapnav.sim.frame import Frame
 from mapnav.sim.world import World
@@ -28,7 +28,7 @@ ORACLE_SIGMA = 1.5  # pixels of fall-off outside the region mask
 
 
 @register_grounder("oracle")
-class OracleGrounder:
+class OracleGrounder(Grounder):
     """Heatmap = mask_heatmap(region_mask(region of the spec, latest frame), ORACLE_SIGMA); all zeros = refusal.
 
     The fall-off is 1.5 px, not the training targets' 6: a wider tail leaks across depth edges (a shelf
@@ -66,11 +66,11 @@ class OracleGrounder:
             self._regions[key] = evaluate(spec, self.world, self.start)
         return self._regions[key]
 
-    def predict(self, rgb: np.ndarray, instruction: str) -> Heatmap:
-        """rgb: uint8 [H, W, 3] (only its size is used); returns float32 [H, W] in [0, 1]."""
+    def predict(self, view: View, instruction: str) -> Heatmap:
+        """view.rgb: uint8 [H, W, 3] (only its size is used); returns float32 [H, W] in [0, 1]."""
         region = self.region_for(instruction)
         mask = region_mask(region, self.frame_source())  # bool [Hf, Wf] in the frame's pixels
-        h, w = np.asarray(rgb).shape[:2]
+        h, w = np.asarray(as_view(view).rgb).shape[:2]
         if mask.shape != (h, w):
             import cv2
 

@@ -20,7 +20,8 @@ if TYPE_CHECKING:
     from mapnav.goals import GoalCandidate
     from mapnav.grounding import Heatmap
     from mapnav.mapping.costmap import CostMap
-    from mapnav.navigator import EpisodeResult, NavDecision
+    from mapnav.nav.decision import NavDecision
+    from mapnav.nav.result import EpisodeResult
     from mapnav.sim.frame import Frame
 
 GoalFate = Literal["chosen", "refined", "unreachable", "faded", "refused", "reached"]

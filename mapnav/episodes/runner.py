@@ -78,7 +78,7 @@ def run_episode(episode: Episode, grounder: str, time_limit_s: float, *, cache: 
                 world_kind_of=None, weights: Path | None = None) -> dict:
     """Run `episode` with the named grounder; returns the JSON-ready results row."""
     from mapnav.episodes.truemap import region_field
-    from mapnav.navigator import NavConfig
+    from mapnav.nav.config import NavConfig
     from mapnav.sim.env import SimEnv
     from mapnav.sim.world import load_world
     from mapnav.tasks.regions import evaluate

@@ -1,0 +1,43 @@
+"""The decision before driving: accept the best candidate, look around, take a closer look, or refuse.
+
+The rule is `goals.RefusalPolicy.decide` on the best view confidence; here are what it is fed and what
+observers are told. Refusal compares the grounder's own peak confidence (what its threshold was
+calibrated on) with the threshold; candidates (ranked by fused affordance) must exist for it to count.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from mapnav.goals import Decision, GoalCandidate
+
+
+@dataclass(frozen=True)
+class NavDecision:
+    """The refusal policy's verdict on the views so far (what `NavObserver.on_decision` gets)."""
+
+    action: str  # goals.ACCEPT | LOOK_AROUND | LOOK_CLOSER | REFUSE
+    confidence: float  # the best view confidence it was made on, [0, 1]
+    threshold: float
+    candidates: tuple[GoalCandidate, ...]  # ranked, best first
+    reason: str | None = None  # the refusal's reason
+
+    @classmethod
+    def of(cls, decision: Decision, threshold: float, cands: list[GoalCandidate]) -> "NavDecision":
+        return cls(decision.action, float(decision.best_score), threshold, tuple(cands),
+                   None if decision.refusal is None else decision.refusal.reason)
+
+
+def best_view_score(views_peak: float, cands: list[GoalCandidate]) -> float | None:
+    """What the policy decides on: the best view confidence, or None when no candidate exists."""
+    return views_peak if cands else None
+
+
+def closer_look_done(seen: float, threshold: float, distance_to_goal_m: float, closer_look_m: float) -> bool:
+    """A closer look ends when a view cleared the threshold or the goal is `closer_look_m` away."""
+    return seen >= threshold or distance_to_goal_m <= closer_look_m
+
+
+def bearing(from_xy: tuple[float, float], to_xy: tuple[float, float]) -> float:
+    return math.atan2(to_xy[1] - from_xy[1], to_xy[0] - from_xy[0])

@@ -38,6 +38,27 @@ def _register_commands() -> None:
 _register_commands()
 
 
+def _print_version(value: bool) -> None:
+    """`mapnav --version`: the installed distribution's version (what pip installed, not the tree's)."""
+    if not value:
+        return
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        print(f"mapnav {version('mapnav')}")
+    except PackageNotFoundError:
+        raise MapnavError("mapnav is not installed (running from a source tree): pip install -e . or a wheel") from None
+    raise typer.Exit(0)
+
+
+@app.callback()
+def _root(
+    show_version: bool = typer.Option(False, "--version", is_eager=True, callback=_print_version,
+                                      help="print the installed mapnav version and exit"),
+) -> None:
+    """Language-guided navigation: RoboMAP heatmaps -> costmap -> OMPL -> a diff-drive robot in PyBullet."""
+
+
 def fail(message: str, code: int = 2) -> None:
     """Print one line to stderr and exit."""
     print(f"mapnav: error: {' '.join(str(message).split())}", file=sys.stderr)

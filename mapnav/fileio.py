@@ -84,11 +84,12 @@ def ensure_dir(path: str | Path, what: str = "output directory") -> Path:
 
 def shipped_dir(name: str) -> Path:
     """A top-level data folder of the project (`worlds`, `configs`): the installed package data
-    (`mapnav.data.<name>`), else the source tree's."""
+    (`mapnav.data.<name>`), else the source tree's. In a checkout `mapnav/data/<name>` is a link to the
+    top-level folder, resolved so that paths in messages name the file people edit."""
     from importlib import resources
 
     try:
-        p = Path(str(resources.files(f"mapnav.data.{name}")))
+        p = Path(str(resources.files(f"mapnav.data.{name}"))).resolve()
         if p.is_dir():
             return p
     except ModuleNotFoundError:

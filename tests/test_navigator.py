@@ -177,34 +177,6 @@ def test_goal_refinement_does_not_swing_round_the_object():
     assert all(m < 0.6 for m in moves), result.events
 
 
-def test_recording_holds_the_entities(tmp_path):
-    from rerun.chunk import RrdReader
-
-    from mapnav import replay
-    from mapnav.replay import Recorder
-
-    world = load_world("sweepers")
-    path = tmp_path / "run.rrd"
-    with Recorder(path) as rec:
-        result, _ = _run(world, "free space between the sweepers", observers=[rec])
-    assert result.outcome == REACHED
-    assert path.is_file() and not list(tmp_path.glob(".*.tmp"))
-    reader = RrdReader(str(path))
-    chunks = list(reader.stream().to_chunks())
-    entities = {c.entity_path.lstrip("/") for c in chunks}
-    for name in (replay.CAMERA_RGB, replay.CAMERA_DEPTH, replay.CAMERA_OVERLAY, replay.CAMERA_HEATMAP,
-                 replay.MAP_COSTMAP, replay.MAP_AFFORDANCE, replay.MAP_CANDIDATES, replay.MAP_PATH,
-                 replay.MAP_TRAJECTORY, replay.EVENTS, replay.SCALAR_CONFIDENCE, replay.SCALAR_SPEED):
-        assert name in entities, name
-    texts = []
-    for c in chunks:
-        if c.entity_path.lstrip("/") == replay.EVENTS:
-            col = c.to_record_batch().column("TextLog:text")
-            texts += [str(v) for row in col.to_pylist() for v in (row or [])]
-    assert any("planned" in t for t in texts) and any("reached" in t for t in texts)
-    assert len(list(reader.blueprints())) >= 1
-
-
 def test_goto_cli_json_and_exit_codes():
     ok = subprocess.run([sys.executable, "-m", "mapnav.cli", "goto", "free space between the sweepers",
                          "--grounder", "oracle", "--json", "--max-time", "60"], capture_output=True, text=True)

@@ -23,10 +23,9 @@ def recording(tmp_path_factory) -> Path:
     from mapnav.replay import Recorder
 
     path = tmp_path_factory.mktemp("rrd") / "run.rrd"
-    with Recorder(path, name="test") as rec:
-        rec.set_time(0.0)
-        rec.log_event("start")
-        rec.log_path(np.array([[0.0, 0.0], [1.0, 1.0]]))
+    with Recorder(path, name="test", instruction="go to the chair") as rec:
+        rec.on_event(0.0, "start", "INFO")
+        rec.on_plan(None, np.array([[0.0, 0.0], [1.0, 1.0]]))
     return path
 
 
@@ -73,13 +72,16 @@ def test_web_serves_http_200_and_stops_with_its_group(recording: Path):
     try:
         line = ""
         t_end = time.monotonic() + 40
-        while time.monotonic() < t_end and "address:" not in line:
+        while time.monotonic() < t_end and "http://" not in line:
             line = proc.stdout.readline()
             if not line and proc.poll() is not None:
                 break
-        m = re.search(r"address: (http://127\.0\.0\.1:\d+)", line)
-        assert m, (line, proc.stderr.read() if proc.poll() is not None else "")
-        with urllib.request.urlopen(m.group(1), timeout=5) as resp:
+        # One address, the one that opens the recording (the bare viewer address opens a welcome page).
+        urls = re.findall(r"http://\S+", line)
+        assert urls == [f"http://127.0.0.1:{port}/?url=rerun%2Bhttp://127.0.0.1:{port + 1}/proxy"], \
+            (line, proc.stderr.read() if proc.poll() is not None else "")
+        m = re.match(r"(http://127\.0\.0\.1:\d+)/", urls[0])
+        with urllib.request.urlopen(urls[0], timeout=5) as resp:
             assert resp.status == 200
         os.killpg(proc.pid, signal.SIGTERM)
         proc.wait(timeout=15)

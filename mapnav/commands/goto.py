@@ -71,7 +71,8 @@ def run_goto(instruction: str, world: str, seed: int = 0, start: str | None = No
         if record is not None:
             from mapnav.replay import Recorder
 
-            recorder = Recorder(record, name=f"goto {instruction!r} in {w.name}")
+            recorder = Recorder(record, name=f"goto {instruction!r} in {w.name}", instruction=instruction,
+                                understood=g.understand(instruction).describe())
         try:
             nav = Navigator(env, g, cfg, observers=[recorder] if recorder is not None else [], log=log)
             log(f"goto: {instruction!r} in {w.name} from ({start_pose.x:.2f}, {start_pose.y:.2f}, "

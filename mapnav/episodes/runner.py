@@ -99,7 +99,8 @@ def run_episode(episode: Episode, grounder: str, time_limit_s: float, *, cache: 
         if record_path is not None:
             from mapnav.replay import Recorder
 
-            recorder = Recorder(record_path, name=f"{episode.id} ({grounder}): {episode.instruction!r}")
+            recorder = Recorder(record_path, name=f"{episode.id} ({grounder}): {episode.instruction!r}",
+                                instruction=episode.instruction, understood=g.understand(episode.instruction).describe())
             observers.append(recorder)
         cfg = NavConfig(max_time_s=time_limit_s, seed=episode.seed)
         nav = Navigator(env, g, cfg, observers=observers)

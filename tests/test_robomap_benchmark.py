@@ -206,8 +206,8 @@ def test_heldout_set_matches_the_bench_settings_and_reuses_the_cache(tmp_path, m
     from mapnav.robomap.datagen import HELDOUT_SEED_BASE, VAL_SHARD_BASE
 
     cfg = bm.heldout_config()
-    assert (cfg.worlds, cfg.views_per_world, cfg.seed_base, cfg.phrasing_split, cfg.split) == (
-        40, 10, HELDOUT_SEED_BASE + 1000, "test", "val")
+    assert (cfg.worlds, cfg.views_per_world, cfg.seed_base, cfg.phrasing_split, cfg.split, cfg.use) == (
+        40, 10, HELDOUT_SEED_BASE + 1000, "test", "val", "benchmark")
     monkeypatch.setenv("MAPNAV_CACHE", str(tmp_path))
     cached = tmp_path / bm.BENCH_CACHE_NAME
     cached.mkdir()

@@ -1,7 +1,8 @@
 """Regression: the shipped RoboMAP model on 30 fixed held-out frames keeps its peak-in-region.
 
-The bar is the shipped model's measured level less a margin (it scored 0.50 on these frames when it
-shipped; the product target of 0.8 is not reached yet: see the model card). Raise it with each better model.
+The bar is the shipped model's measured level less a margin: 0.333 on these frames, which since
+relation-balanced generation take every relation in about equal shares (the frames before it were mostly
+"near" and "at": 0.767). Raise it with each better model.
 
 The frames are generated at test time (no data files): held-out world seeds (HELDOUT_SEED_BASE + 2000
 on, apart from the benchmark set's + 1000 range), held-out phrasings, the first present sample of
@@ -18,7 +19,7 @@ import pytest
 from mapnav.robomap.grounder import SHIPPED_WEIGHTS
 
 FRAMES = 30
-MIN_PEAK_IN_REGION = 0.70  # shipped model: 0.767 (robomap-sim-small, sim-small-tokens2, 10k steps); previous 0.50
+MIN_PEAK_IN_REGION = 0.26  # shipped model: 0.333 (robomap-sim-small, sim-small-tokens2, 10k steps), less 2 frames
 SEED_OFFSET = 2000
 
 pytestmark = pytest.mark.skipif(

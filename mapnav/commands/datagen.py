@@ -1,4 +1,12 @@
-"""`mapnav datagen OUT_DIR`: render grounding training (or benchmark) data from generated worlds."""
+"""`mapnav datagen OUT_DIR`: render grounding training (or val / benchmark / regression) data from generated worlds.
+
+  mapnav datagen DIR --worlds 300 --views 24                 # train: world seeds 0 ..
+  mapnav datagen DIR --worlds 20 --views 10 --use val        # val split: seeds 1,000,000 .., VAL phrasings
+  mapnav datagen DIR --worlds 40 --views 10 --use benchmark  # the benchmark set: seeds 1,001,000 .., TEST phrasings
+
+--seed-base counts from the start of the use's seed range (mapnav.tasks.seeds); worlds that would reach
+into another use's range are an error. --heldout is --use val.
+"""
 
 from __future__ import annotations
 
@@ -14,20 +22,28 @@ def register(app: typer.Typer) -> None:
         worlds: int = typer.Option(200, min=1, help="worlds per generator (random-indoor, random-outdoor)"),
         views: int = typer.Option(24, min=1, help="camera views per world"),
         samples_per_view: int = typer.Option(4, min=1, help="instructions per view"),
-        seed_base: int = typer.Option(0, min=0, help="first world seed"),
-        heldout: bool = typer.Option(False, "--heldout", help="val data: held-out world seeds, VAL phrasings, "
-                                     "val split (the benchmark's TEST set is made by `mapnav bench grounding`)"),
+        seed_base: int = typer.Option(0, min=0, help="first world seed, counted from the start of the use's range"),
+        use: str = typer.Option(None, "--use", help="whose world seeds: train (default), val, benchmark, regression"),
+        heldout: bool = typer.Option(False, "--heldout", help="the same as --use val (the benchmark's TEST set is "
+                                     "made by `mapnav bench grounding`)"),
         workers: int = typer.Option(2, min=1, help="worker processes"),
     ) -> None:
         """Make (image, instruction, heatmap label) shards; deterministic per seed, resumable."""
         from rich.console import Console
 
-        from mapnav.robomap.datagen import HELDOUT_SEED_BASE, DatagenConfig, generate
+        from mapnav.errors import MapnavError
+        from mapnav.robomap.datagen import PHRASINGS_OF_USE, DatagenConfig, generate
+        from mapnav.tasks.seeds import seed_range
 
+        if heldout and use not in (None, "val"):
+            raise MapnavError(f"--heldout means --use val; it cannot be combined with --use {use}")
+        use = use or ("val" if heldout else "train")
+        if use not in PHRASINGS_OF_USE:
+            raise MapnavError(f"--use must be one of train, val, benchmark, regression; got {use!r}")
         cfg = DatagenConfig(
             worlds=worlds, views_per_world=views, samples_per_view=samples_per_view,
-            seed_base=seed_base + (HELDOUT_SEED_BASE if heldout else 0),
-            phrasing_split="val" if heldout else "train", split="val" if heldout else "train",
+            seed_base=seed_range(use).start + seed_base, use=use, phrasing_split=PHRASINGS_OF_USE[use],
+            split="train" if use == "train" else "val",
         )
         counts = generate(out_dir, cfg, workers=workers)
         Console().print(

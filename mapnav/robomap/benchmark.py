@@ -34,10 +34,10 @@ from mapnav.grounding import View
 DEFAULT_THRESHOLD = 0.5
 BATCH = 32
 THREADS = 2
-BENCH_CACHE_NAME = "bench-grounding-v1"
+BENCH_CACHE_NAME = "bench-grounding-v2"  # v2: relation-balanced, with view geometry and ground labels
 ABSENT = "absent"
-# The benchmark set: held-out world seeds HELDOUT_SEED_BASE + 1000.., worded by TEST templates (the
-# templates the previous two-way split called held-out, so its frames and texts are unchanged).
+# The benchmark set (`mapnav datagen DIR --use benchmark --worlds 40 --views 10` makes the same frames and
+# texts): world seeds HELDOUT_SEED_BASE + 1000.. (the benchmark range of mapnav.tasks.seeds), TEST templates.
 HELDOUT_WORLDS = 40
 HELDOUT_VIEWS = 10
 HELDOUT_SEED_OFFSET = 1000
@@ -441,7 +441,8 @@ def heldout_config():
     from mapnav.robomap.datagen import HELDOUT_SEED_BASE, DatagenConfig
 
     return DatagenConfig(worlds=HELDOUT_WORLDS, views_per_world=HELDOUT_VIEWS,
-                         seed_base=HELDOUT_SEED_BASE + HELDOUT_SEED_OFFSET, phrasing_split="test", split="val")
+                         seed_base=HELDOUT_SEED_BASE + HELDOUT_SEED_OFFSET, phrasing_split="test", split="val",
+                         use="benchmark")
 
 
 def _is_complete(directory: Path, cfg) -> bool:

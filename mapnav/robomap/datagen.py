@@ -13,6 +13,14 @@ benchmark data), and its target is made by the synthesis path that fits the labe
   heatmap, so a low peak means "not here".
 The frame is the "start view" of every instruction made for it (egocentric relations).
 
+Relation-balanced: within a world, each sample takes the least-used relation so far among those the
+view offers and that are below `max_relation_share` (9 %) of the world's samples, and an absent sample
+whenever absent ones are below `absent_fraction` (15 %); a view stops early when all it offers has its
+share (and is skipped if it made nothing: up to `pose_tries` poses per wanted view), and a spec that gives no label in a view is not drawn again there. Every sample also stores its spec
+and its whole region on the view's ground grid, and every frame its depth, K and pose (dataset.py).
+World seeds come from the range of the data's use (`mapnav.tasks.seeds`): `generate` refuses a
+`seed_base` whose worlds reach into another use's range.
+
 Deterministic per seed: a world's samples depend only on (generator, world seed). Shards are written
 by the parent process in order; a rerun skips shards already in the manifest (resumable).
 """
@@ -28,10 +36,13 @@ import numpy as np
 
 from mapnav.errors import MapnavError
 
+ABSENT_RELATION = "absent"  # the relation name of samples that name nothing in view
 MIN_OBJECT_PIXELS = 150  # an object counts as "in view" above this many pixels (of 224 x 224)
 MIN_REGION_PIXELS = 60  # a region label needs at least this many visible pixels
-HELDOUT_SEED_BASE = 1_000_000
-VAL_SHARD_BASE = 50_000  # shard numbers of the val split  # held-out (benchmark/eval) worlds use seeds from here; training never does
+HELDOUT_SEED_BASE = 1_000_000  # held-out (val / benchmark / regression) worlds use seeds from here; training never does
+VAL_SHARD_BASE = 50_000  # shard numbers of the val split
+
+PHRASINGS_OF_USE = {"train": "train", "val": "val", "benchmark": "test", "regression": "test"}  # data use -> templates
 
 MASK_RELATIONS = ("between", "near", "left_of", "right_of", "in_front_of", "behind", "free_space_in")
 BOX_RELATIONS = ("at", "nearest", "farthest")
@@ -42,11 +53,14 @@ class DatagenConfig:
     worlds: int = 200  # worlds per generator
     views_per_world: int = 24
     samples_per_view: int = 4
-    absent_fraction: float = 0.18  # share of samples that name something absent / not in view
+    absent_fraction: float = 0.15  # share of samples that name something absent / not in view
+    max_relation_share: float = 0.09  # no present relation takes more of a world's samples than this
+    pose_tries: int = 3  # poses tried per wanted view: views offering only relations at their share are skipped
     seed_base: int = 0  # world seeds seed_base .. seed_base + worlds - 1
     phrasing_split: str = "train"  # "train" for training data, "val" for val data, "test" for the benchmark
     worlds_per_shard: int = 8
     split: str = "train"  # the manifest split the shards are written to ("train" or "val")
+    use: str = "train"  # whose world seeds (mapnav.tasks.seeds): train, val, benchmark, regression
 
 
 def _free_pose(rng: np.random.Generator, world, tries: int = 200):
@@ -107,6 +121,8 @@ def _candidate_specs(world, visible: dict[str, int], frame) -> dict[str, list]:
     for cat in by_cat:
         if world.objects_of(cat)[0].flat:
             out["free_space_in"].append(GoalSpec(relation="free_space_in", objects=[cat]))
+    if world.kind == "indoor" and frame.hit.any():
+        out["free_space_in"].append(GoalSpec(relation="free_space_in", objects=["room"]))
     if world.paths:
         on_ground = frame.hit
         if on_ground.any():
@@ -152,8 +168,36 @@ def _path_points(region, world, frame) -> np.ndarray | None:
     return uv[ok].astype(np.float32)
 
 
-def world_samples(generator: str, seed: int, cfg: DatagenConfig):
-    """(rgb uint8 [F, 224, 224, 3], list[Sample]) for one generated world; deterministic per seed."""
+PATH_ONLY = ("along",)  # relations only worlds with paths (outdoor) offer
+
+
+def _share(cfg: DatagenConfig, relation: str) -> float:
+    """A relation's cap within one world; those only path worlds (half of them) offer get twice the cap,
+    so that their share of the whole data set matches the others'."""
+    return cfg.max_relation_share * (2.0 if relation in PATH_ONLY else 1.0)
+
+
+def _pick_relation(rng: np.random.Generator, available: list[str], counts: dict[str, int]) -> str:
+    """The least-used relation so far in this world among those this view offers (ties at random).
+
+    Why: the views offer "near" and "at" almost always and "behind" (whose region must be visible
+    beyond its object) rarely; drawing the rarest available relation first gives every relation its
+    share wherever the views allow it (relation_balance in training then only fine-tunes the mix).
+    """
+    least = min(counts.get(r, 0) for r in available)
+    tied = [r for r in available if counts.get(r, 0) == least]
+    return tied[int(rng.integers(len(tied)))]
+
+
+def world_views(generator: str, seed: int, cfg: DatagenConfig):
+    """(views, list[Sample]) for one generated world; deterministic per seed.
+
+    views: {"rgb": uint8 [F, 224, 224, 3], "depth": float32 [F, 224, 224], "K": [F, 3, 3],
+    "T_world_cam": [F, 4, 4]}. Each sample also carries its spec (JSON) and its region on the view's
+    ground grid (`mapnav.mapping.ground.GROUND_GRID`), including the floor the camera cannot see.
+    Absent samples are drawn whenever they are below `absent_fraction` of the samples made so far.
+    """
+    from mapnav.mapping.ground import ground_frame, rasterise
     from mapnav.robomap.dataset import KIND_BOX, KIND_EMPTY, KIND_MASK, KIND_POINTS, Sample
     from mapnav.sim.env import SimEnv
     from mapnav.sim.generators import GENERATORS
@@ -163,80 +207,113 @@ def world_samples(generator: str, seed: int, cfg: DatagenConfig):
 
     world = GENERATORS[generator](seed)
     rng = np.random.default_rng([seed, 0 if generator.endswith("indoor") else 1, 7])
-    frames: list[np.ndarray] = []
+    frames: list = []
     samples: list[Sample] = []
+    counts: dict[str, int] = {}
     with SimEnv(world) as env:
-        for _ in range(cfg.views_per_world):
+        for _ in range(cfg.views_per_world * cfg.pose_tries):
+            if len(frames) >= cfg.views_per_world:
+                break
             pose = _free_pose(rng, world)
             if pose is None:
                 break
             env.reset(pose)
             frame = env.observe()
             visible = _visible_objects(frame, world)
-            specs = _candidate_specs(world, visible, frame)
+            specs = {r: list(v) for r, v in _candidate_specs(world, visible, frame).items()}
+            T_world_ground = ground_frame(frame.T_world_cam)
             fi = len(frames)
             made = 0
-            for _ in range(cfg.samples_per_view * 3):  # a few tries per wanted sample
+            for _ in range(cfg.samples_per_view * 4):  # a few tries per wanted sample
                 if made >= cfg.samples_per_view:
                     break
-                absent = not specs or rng.random() < cfg.absent_fraction
+                total = sum(counts.values())
+                absent = counts.get(ABSENT_RELATION, 0) < cfg.absent_fraction * (total + 1)
+                open_rels = sorted(r for r in specs if counts.get(r, 0) < max(2.0, _share(cfg, r) * (total + 1)))
+                if not absent and not open_rels:
+                    break  # every relation this view offers has its share already
                 if absent:
+                    rel = None
                     spec = _absent_spec(rng, world, {world.object(o).category for o in visible})
                 else:
-                    rel = list(specs)[int(rng.integers(len(specs)))]
+                    rel = _pick_relation(rng, open_rels, counts)
                     spec = specs[rel][int(rng.integers(len(specs[rel])))]
                 text = phrase(spec, rng, cfg.phrasing_split)
                 region = evaluate(spec, world, pose)
+
+                def drop() -> None:  # this spec gives no label in this view: do not draw it again here
+                    specs[rel].remove(spec)
+                    if not specs[rel]:
+                        del specs[rel]
+
                 if absent or not region.present:
                     eval_mask = region_mask(region, frame) if region.present else np.zeros(frame.shape, bool)
                     if eval_mask.any():
+                        if not absent:
+                            drop()
                         continue  # "not in view" must really be out of view
-                    samples.append(Sample(fi, text, "absent", KIND_EMPTY, eval_mask, world_seed=seed))
+                    samples.append(Sample(fi, text, ABSENT_RELATION, KIND_EMPTY, eval_mask, world_seed=seed))
+                    counts[ABSENT_RELATION] = counts.get(ABSENT_RELATION, 0) + 1
                     made += 1
                     continue
                 eval_mask = region_mask(region, frame)
+                common = dict(world_seed=seed, spec=spec.model_dump_json(),
+                              ground=rasterise(region.geometry, T_world_ground))
+                s = None
                 if eval_mask.sum() < MIN_REGION_PIXELS:
-                    continue
-                if spec.relation in BOX_RELATIONS:
+                    pass
+                elif spec.relation in BOX_RELATIONS:
                     seen = [a for a in region.anchors if a in visible]
-                    if not seen:
-                        continue
                     if len(seen) == 1:
                         from mapnav.tasks.masks import object_box
 
                         box = object_box(frame, seen[0])
-                        s = Sample(fi, text, spec.relation, KIND_BOX, eval_mask, box=box, world_seed=seed)
-                    else:
+                        s = Sample(fi, text, spec.relation, KIND_BOX, eval_mask, box=box, **common)
+                    elif seen:
                         s = Sample(fi, text, spec.relation, KIND_MASK, eval_mask,
-                                   mask=object_pixels(frame, seen), world_seed=seed)
+                                   mask=object_pixels(frame, seen), **common)
                 elif spec.relation == "along":
                     pts = _path_points(region, world, frame)
-                    if pts is None:
-                        continue
-                    s = Sample(fi, text, spec.relation, KIND_POINTS, eval_mask, points=pts, world_seed=seed)
+                    if pts is not None:
+                        s = Sample(fi, text, spec.relation, KIND_POINTS, eval_mask, points=pts, **common)
                 else:
-                    s = Sample(fi, text, spec.relation, KIND_MASK, eval_mask, mask=eval_mask, world_seed=seed)
+                    s = Sample(fi, text, spec.relation, KIND_MASK, eval_mask, mask=eval_mask, **common)
+                if s is None:
+                    drop()
+                    continue
                 samples.append(s)
+                counts[spec.relation] = counts.get(spec.relation, 0) + 1
                 made += 1
             if made:
-                frames.append(frame.rgb)
+                frames.append(frame)
             else:
                 samples = [s for s in samples if s.frame_index != fi]
-    rgb = np.stack(frames) if frames else np.zeros((0, 224, 224, 3), np.uint8)
-    return rgb, samples
+    views = {
+        "rgb": np.stack([f.rgb for f in frames]) if frames else np.zeros((0, 224, 224, 3), np.uint8),
+        "depth": np.stack([f.depth for f in frames]) if frames else np.zeros((0, 224, 224), np.float32),
+        "K": np.stack([f.K for f in frames]) if frames else np.zeros((0, 3, 3)),
+        "T_world_cam": np.stack([f.T_world_cam for f in frames]) if frames else np.zeros((0, 4, 4)),
+    }
+    return views, samples
+
+
+def world_samples(generator: str, seed: int, cfg: DatagenConfig):
+    """(rgb uint8 [F, 224, 224, 3], list[Sample]) for one generated world: `world_views` without geometry."""
+    views, samples = world_views(generator, seed, cfg)
+    return views["rgb"], samples
 
 
 def _shard_job(args):
     shard_index, jobs, cfg = args
     from mapnav.robomap.dataset import Sample
 
-    rgbs, samples = [], []
+    parts, samples = [], []
     for generator, seed in jobs:
-        rgb, ss = world_samples(generator, seed, cfg)
-        offset = sum(len(r) for r in rgbs)
-        rgbs.append(rgb)
+        views, ss = world_views(generator, seed, cfg)
+        offset = sum(len(v["rgb"]) for v in parts)
+        parts.append(views)
         samples += [Sample(**{**s.__dict__, "frame_index": s.frame_index + offset}) for s in ss]
-    return shard_index, np.concatenate(rgbs), samples
+    return shard_index, {k: np.concatenate([v[k] for v in parts]) for k in parts[0]}, samples
 
 
 def generate(out_dir: str | Path, cfg: DatagenConfig, workers: int = 2, progress: bool = True) -> dict:
@@ -247,6 +324,9 @@ def generate(out_dir: str | Path, cfg: DatagenConfig, workers: int = 2, progress
 
     from mapnav.robomap.dataset import MANIFEST, write_shard
 
+    from mapnav.tasks.seeds import check_seed_range
+
+    check_seed_range(cfg.use, cfg.seed_base, cfg.worlds)
     out = Path(out_dir)
     try:
         out.mkdir(parents=True, exist_ok=True)
@@ -272,10 +352,11 @@ def generate(out_dir: str | Path, cfg: DatagenConfig, workers: int = 2, progress
         pool = ctx.Pool(workers) if workers > 1 else None
         try:
             it = pool.imap(_shard_job, todo) if pool else map(_shard_job, todo)
-            for shard_index, rgb, samples in it:
+            for shard_index, views, samples in it:
                 if samples:
-                    write_shard(out, shard_index, rgb, samples, split=cfg.split)
-                counts["frames"] += len(rgb)
+                    rgb = views.pop("rgb")
+                    write_shard(out, shard_index, rgb, samples, split=cfg.split, views=views)
+                counts["frames"] += len(views.get("depth", ()))
                 counts["samples"] += len(samples)
                 bar.advance(task)
         finally:

@@ -15,6 +15,13 @@ Directory layout
     points       float32 [S, P, 2]         (u, v) pixels, NaN-padded, kind 3
     eval_bits    uint8   [S, 224*224/8]    packbits of the region's visible pixels: peak-in-region scoring
     world_seed   int64   [S]               which generated world the frame came from (splits by world)
+  and, in shards written with the view geometry (all that `mapnav datagen` writes now):
+    depth        float16 [F, 224, 224]     metres along the optical axis (>= 40: no hit)
+    K            float32 [F, 3, 3]         intrinsics
+    T_world_cam  float64 [F, 4, 4]         camera (OpenCV) -> world
+    spec         <U..    [S]               the goal spec as JSON ("" for absent samples)
+    ground_bits  uint8   [S, rows*cols/8]  packbits of the spec's whole region (seen or not) on the view's
+                                           ground grid (mapnav.mapping.ground.GROUND_GRID)
 Pixel coordinates are the continuous frame of synthesis.py (u right, v down, pixel centres at +0.5).
 Shards and the manifest are written to a temporary name and renamed: nothing half-written is left.
 
@@ -58,6 +65,30 @@ class Sample:
     box: tuple[float, float, float, float] | None = None  # kind 2
     points: np.ndarray | None = None  # float [P, 2], kind 3
     world_seed: int = 0
+    spec: str = ""  # GoalSpec JSON; "" for absent samples
+    ground: np.ndarray | None = None  # bool [rows, cols] on GROUND_GRID: the region on the view's ground
+
+
+VIEW_ARRAYS = ("depth", "K", "T_world_cam")
+
+
+def pack_ground(mask: np.ndarray | None) -> np.ndarray:
+    from mapnav.mapping.ground import GROUND_GRID
+
+    if mask is None:
+        return np.zeros(GROUND_GRID.rows * GROUND_GRID.cols // 8, dtype=np.uint8)
+    mask = np.asarray(mask, dtype=bool)
+    if mask.shape != GROUND_GRID.shape:
+        raise MapnavError(f"ground labels must be {GROUND_GRID.shape}, got {mask.shape}")
+    return np.packbits(mask.reshape(-1))
+
+
+def unpack_ground(bits: np.ndarray) -> np.ndarray:
+    """uint8 [rows*cols/8] -> bool [rows, cols] on GROUND_GRID."""
+    from mapnav.mapping.ground import GROUND_GRID
+
+    n = GROUND_GRID.rows * GROUND_GRID.cols
+    return np.unpackbits(bits, count=n).reshape(GROUND_GRID.shape).astype(bool)
 
 
 def _pack(mask: np.ndarray | None) -> np.ndarray:
@@ -74,8 +105,13 @@ def unpack_mask(bits: np.ndarray) -> np.ndarray:
     return np.unpackbits(bits, count=SIZE * SIZE).reshape(SIZE, SIZE).astype(bool)
 
 
-def write_shard(directory: Path, index: int, rgb: np.ndarray, samples: list[Sample], split: str = "train") -> Path:
-    """Write shard `index` (rgb uint8 [F, 224, 224, 3] + its samples) and add it to the manifest."""
+def write_shard(directory: Path, index: int, rgb: np.ndarray, samples: list[Sample], split: str = "train",
+                views: dict[str, np.ndarray] | None = None) -> Path:
+    """Write shard `index` (rgb uint8 [F, 224, 224, 3] + its samples) and add it to the manifest.
+
+    views: the frames' geometry (`VIEW_ARRAYS`: depth [F, 224, 224], K [F, 3, 3], T_world_cam [F, 4, 4]);
+    with it the samples' specs and ground labels are written too.
+    """
     directory = Path(directory)
     if split not in SPLITS:
         raise MapnavError(f"unknown split {split!r}; valid: {', '.join(SPLITS)}")
@@ -111,6 +147,16 @@ def write_shard(directory: Path, index: int, rgb: np.ndarray, samples: list[Samp
         "eval_bits": np.stack([_pack(s.eval_mask) for s in samples]),
         "world_seed": np.array([s.world_seed for s in samples], dtype=np.int64),
     }
+    if views is not None:
+        missing = [k for k in VIEW_ARRAYS if k not in views or len(views[k]) != len(rgb)]
+        if missing:
+            raise MapnavError(f"view geometry needs {', '.join(VIEW_ARRAYS)} for each of the {len(rgb)} frames; "
+                              f"missing or mis-sized: {', '.join(missing)}")
+        arrays["depth"] = np.asarray(views["depth"], dtype=np.float16)
+        arrays["K"] = np.asarray(views["K"], dtype=np.float32)
+        arrays["T_world_cam"] = np.asarray(views["T_world_cam"], dtype=np.float64)
+        arrays["spec"] = np.array([s.spec for s in samples], dtype=str)
+        arrays["ground_bits"] = np.stack([pack_ground(s.ground) for s in samples])
     directory.mkdir(parents=True, exist_ok=True)
     name = f"shard_{index:05d}.npz"
     tmp = directory / f".{name}.tmp.npz"

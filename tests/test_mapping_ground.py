@@ -1,0 +1,63 @@
+"""The view's ground frame and grid: frame axes, rasterised regions, and lifting image heatmaps onto it."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from mapnav.geometry import Pose2D
+from mapnav.mapping.ground import GROUND_GRID, GroundGrid, Lifter, ViewGeometry, ground_frame, ground_to_world, \
+    rasterise, world_to_ground
+
+
+def test_ground_frame_is_the_camera_dropped_to_the_floor_along_its_heading():
+    from mapnav.sim.camera import CameraConfig
+
+    T = CameraConfig().T_world_cam(Pose2D(2.0, -1.0, math.radians(30)))
+    G = ground_frame(T)
+    assert G[:3, 3] == pytest.approx([2.0, -1.0, 0.0])
+    assert G[:3, 0] == pytest.approx([math.cos(math.radians(30)), math.sin(math.radians(30)), 0.0])
+    assert G[:3, 1] == pytest.approx([-math.sin(math.radians(30)), math.cos(math.radians(30)), 0.0])
+    xy = np.array([[3.0, 4.0], [-1.0, 0.5]])
+    assert world_to_ground(ground_to_world(xy, G), G) == pytest.approx(xy)
+    assert world_to_ground(np.array([[2.0, -1.0]]) + G[:2, 0] * 5, G) == pytest.approx(np.array([[5.0, 0.0]]))
+
+
+def test_rasterise_marks_the_cells_whose_centre_is_inside():
+    from shapely.geometry import box
+
+    grid = GroundGrid(cell_size=0.5, x_min=0.0, y_min=-2.0, rows=8, cols=8)
+    G = np.eye(4)  # ground frame = world frame
+    cells = rasterise(box(1.0, 0.0, 2.0, 1.0), G, grid)  # x in [1, 2], y in [0, 1]
+    ii, jj = np.nonzero(cells)
+    assert sorted(set(ii)) == [2, 3] and sorted(set(jj)) == [4, 5]
+    assert not rasterise(box(0, 0, 1, 1).buffer(-1), G, grid).any()
+
+
+def test_lift_puts_a_floor_pixel_on_its_cell_and_object_pixels_on_their_surface():
+    from mapnav.sim.env import SimEnv
+    from mapnav.sim.world import load_world
+
+    world = load_world("sweepers")
+    with SimEnv(world) as env:
+        env.reset(world.start_pose)
+        frame = env.observe()
+    lifter = Lifter(ViewGeometry(frame.depth, frame.K, frame.T_world_cam, frame.far))
+    geo = lifter.geometry()
+    assert geo.floor_visible.sum() > 500 and geo.object_hits.sum() > 50
+    # a floor cell takes the value of the pixel its centre projects to
+    ii, jj = np.nonzero(geo.floor_visible)
+    k = len(ii) // 2
+    x, y = GROUND_GRID.centres()
+    xy_w = ground_to_world(np.array([[x[ii[k], 0], y[0, jj[k]]]]), geo.T_world_ground)
+    uv, z = frame.project(np.array([[xy_w[0, 0], xy_w[0, 1], 0.0]]))
+    heat = np.zeros(frame.shape, np.float32)
+    heat[int(uv[0, 1]), int(uv[0, 0])] = 1.0
+    lifted = lifter.lift(heat)
+    assert z[0] > 0 and lifted[ii[k], jj[k]] == 1.0
+    assert lifted.sum() <= 3.0  # a pixel far from the camera is the lookup of at most a few cells
+    # the whole-image heatmap: observed floor cells and object cells are 1, the rest 0
+    full = lifter.lift(np.ones(frame.shape, np.float32))
+    assert ((full > 0) == (geo.floor_visible | (geo.object_hits > 0))).all()

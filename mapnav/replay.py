@@ -223,6 +223,7 @@ class Recorder(NavObserver):
         self._goal_lines: list[str] = []
         self._trajectory: list[tuple[float, float]] = []
         self._candidates: list[dict] = []  # {"cand": GoalCandidate, "fate": str}, in order first seen
+        self._goal_entry: dict | None = None  # the one being driven to
         self._paths: list[np.ndarray] = []  # xy [N, 2] of every plan, the current one last
         self._extent: list[tuple[float, float, float, float]] = []  # (x0, y0, x1, y1) of what was drawn
         self._fov_logged = False
@@ -345,8 +346,15 @@ class Recorder(NavObserver):
         self.set_time(t)
         if candidate is None:
             return
-        entry = self._entry(candidate)
+        # A refinement re-places the goal being driven to, however far: it stays one candidate.
+        current = self._goal_entry
+        if fate in ("refined", "reached", "unreachable", "faded") and current is not None:
+            current["cand"] = candidate
+            entry = current
+        else:
+            entry = self._entry(candidate)
         entry["fate"] = fate
+        self._goal_entry = entry if fate in ("chosen", "refined") else None
         self._goal_lines.append(f"t={t:.1f} s: candidate #{candidate.rank} at ({candidate.x:.2f}, {candidate.y:.2f}), "
                                 f"score {candidate.score:.2f}: **{fate}**")
         self._log_candidates()

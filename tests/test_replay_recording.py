@@ -168,6 +168,10 @@ def test_the_goal_moves_when_it_is_refined(runs):
     times = [t for t, _ in goals]
     assert times == sorted(times) and len({xy for _, xy in goals}) >= 2, goals
     assert np.allclose(goals[-1][1], result.goal_xy, atol=1e-3)
+    # The refined goal stays one candidate: at the end it is drawn once, as reached.
+    for kind in ("refined", "reached"):
+        last = _labels(_read(runs[kind][0])[replay.MAP_CANDIDATES])[-1]
+        assert sum(lab.endswith("reached") for lab in last) == 1 and not any(lab.endswith("refined") for lab in last), last
 
 
 def test_the_layout_looks_down_on_the_map_and_opens_at_the_end(runs):

@@ -10,7 +10,8 @@ the refusal threshold and the commanded speed and turn rate as time series, and 
 the map opens looking straight down at it. The file is written to a temporary name and renamed on
 close, so an interrupted run never leaves a half-written file under the requested name.
 
-Size: camera images are stored as JPEG, depth as 16-bit millimetres and the heatmap as 8 bits; the
+Size: camera images are stored as JPEG, depth as 16-bit millimetres and the heatmap as 8 bits; each
+map layer is cropped to what it draws, the affordance at twice the costmap's cell in 20 levels; the
 trajectory is re-logged every `TRAJECTORY_EVERY` poses, not every pose.
 """
 
@@ -354,6 +355,8 @@ class Recorder(NavObserver):
         else:
             entry = self._entry(candidate)
         entry["fate"] = fate
+        if fate == "refused" and current is not None:
+            current["fate"] = "refused"  # the goal of a closer look, given up with the refusal
         self._goal_entry = entry if fate in ("chosen", "refined") else None
         self._goal_lines.append(f"t={t:.1f} s: candidate #{candidate.rank} at ({candidate.x:.2f}, {candidate.y:.2f}), "
                                 f"score {candidate.score:.2f}: **{fate}**")

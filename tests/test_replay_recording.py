@@ -158,6 +158,7 @@ def test_candidate_fates_stay_drawn(runs):
     assert result.outcome == "refused" and result.looked_closer
     last = _labels(_read(path)[replay.MAP_CANDIDATES])[-1]
     assert any(lab.endswith("refused") for lab in last), last
+    assert not any(lab.endswith(("chosen", "refined")) for lab in last), last  # nothing is left being driven to
 
 
 def test_the_goal_moves_when_it_is_refined(runs):

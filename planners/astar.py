@@ -38,8 +38,8 @@ def grid_astar(costmap: GridCostmap, start_xy: tuple[float, float], goal_xy: tup
                                   ms(), "grid_astar")
     h, w = costmap.shape
     res = costmap.resolution
-    trav = costmap.traversable_flat
-    cost = costmap.cost_norm_flat
+    cells, norm = costmap.cost_bytes, costmap.cost_norm_lut
+    trav = cells.translate(costmap.traversable_lut)  # H*W bytes, 1 = traversable (read per neighbour)
     (si, sj), (gi, gj) = costmap.world_to_cell(np.array([[sx, sy], [gx, gy]])).tolist()
     start, goal = si * w + sj, gi * w + gj
     inf = math.inf
@@ -64,7 +64,7 @@ def grid_astar(costmap: GridCostmap, start_xy: tuple[float, float], goal_xy: tup
             break
         closed[k] = 1
         i, j = divmod(k, w)
-        ck = cost[k]
+        ck = norm[cells[k]]
         for di, dj, step in moves:
             ni, nj = i + di, j + dj
             if ni < 0 or ni >= h or nj < 0 or nj >= w:
@@ -74,7 +74,7 @@ def grid_astar(costmap: GridCostmap, start_xy: tuple[float, float], goal_xy: tup
                 continue
             if di and dj and not (trav[i * w + nj] and trav[ni * w + j]):
                 continue  # no corner cutting
-            ng = g + step * (1.0 + cost_weight * 0.5 * (ck + cost[nk]))
+            ng = g + step * (1.0 + cost_weight * 0.5 * (ck + norm[cells[nk]]))
             if ng < g_best[nk]:
                 g_best[nk] = ng
                 parent[nk] = k

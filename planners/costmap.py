@@ -11,7 +11,6 @@ a position is traversable when its cell cost is < 253, or == 255 with `allow_unk
 
 from __future__ import annotations
 
-from array import array
 from dataclasses import dataclass, field
 from functools import cached_property
 
@@ -25,23 +24,35 @@ INSCRIBED = 253
 LETHAL = 254
 UNKNOWN = 255
 
+# cost value -> normalised cost in [0, 1] (the objective's c): 1..252 graded, 253/254 and unknown 1.0
+COST_NORM_LUT: tuple[float, ...] = tuple(1.0 if v == UNKNOWN else min(v / MAX_INFLATED, 1.0) for v in range(256))
+
+
+def traversable_lut(allow_unknown: bool) -> bytes:
+    """256 bytes, 1 where a cell of that cost value is traversable (cost < 253; 255 when allowed)."""
+    return bytes(1 if v < INSCRIBED or (allow_unknown and v == UNKNOWN) else 0 for v in range(256))
+
 
 @dataclass(frozen=True)
 class GridCostmap:
-    """An immutable costmap; `traversable` and `cost_norm` are derived once on construction.
+    """An immutable costmap: one copy of the caller's cost array, nothing else derived on construction.
 
     allow_unknown defaults to True (Nav2's planner default, needed for exploration: the camera has
     not seen everything yet). Unknown cells, when allowed, are charged the highest non-lethal cost
     (normalised 1.0) so a path prefers known free space; with allow_unknown=False they are walls.
+
+    Why lookup tables and no per-cell derived arrays: the planners' Python hot loops read a cell's cost
+    byte from `cost_bytes` and map it through a 256-entry table (`traversable_lut`, `cost_norm_lut`), so
+    building the grid from a 1280 x 1280 costmap is one 1.6 MB copy (float64 per-cell arrays took ~8 ms).
     """
 
-    cost: np.ndarray  # uint8 [H, W], row = y, column = x
+    cost: np.ndarray  # uint8 [H, W], row = y, column = x (read-only, backed by cost_bytes)
     origin_xy: tuple[float, float]  # world metres of cell (0, 0)'s lower-left corner
     resolution: float  # metres per cell
     allow_unknown: bool = True
-    traversable: np.ndarray = field(init=False, repr=False)  # bool [H, W]
-    cost_norm: np.ndarray = field(init=False, repr=False)  # float64 [H, W], 0..1 (1 also for unknown)
-    traversable_flat: bytes = field(init=False, repr=False)  # H*W bytes, 1 = traversable (fast lookups)
+    cost_bytes: bytes = field(init=False, repr=False)  # H*W bytes, row-major: the cost of cell k = i*W + j
+    traversable_lut: bytes = field(init=False, repr=False)  # 256 bytes: 1 where a cost value is traversable
+    cost_norm_lut: tuple[float, ...] = field(init=False, repr=False)  # 256 floats: cost value -> 0..1
 
     def __post_init__(self) -> None:
         cost = np.asarray(self.cost)
@@ -55,30 +66,28 @@ class GridCostmap:
             raise PlannerInputError(f"resolution must be a positive number of metres, got {self.resolution}")
         if len(self.origin_xy) != 2 or not np.all(np.isfinite(self.origin_xy)):
             raise PlannerInputError(f"origin_xy must be two finite numbers, got {self.origin_xy}")
-        cost = np.array(cost, dtype=np.uint8, order="C", copy=True)  # own it: the caller's array stays writable
-        cost.setflags(write=False)
-        unknown = cost == UNKNOWN
-        traversable = cost < INSCRIBED
-        if self.allow_unknown:
-            traversable = traversable | unknown
-        cost_norm = np.minimum(cost.astype(np.float64) / MAX_INFLATED, 1.0)
-        cost_norm[unknown] = 1.0
-        traversable.setflags(write=False)
-        cost_norm.setflags(write=False)
-        object.__setattr__(self, "cost", cost)
+        cost_bytes = np.ascontiguousarray(cost).tobytes()  # own it: the caller's array stays writable
+        owned = np.frombuffer(cost_bytes, dtype=np.uint8).reshape(cost.shape)  # read-only view of the bytes
+        object.__setattr__(self, "cost", owned)
+        object.__setattr__(self, "cost_bytes", cost_bytes)
         object.__setattr__(self, "origin_xy", (float(self.origin_xy[0]), float(self.origin_xy[1])))
         object.__setattr__(self, "resolution", float(self.resolution))
-        object.__setattr__(self, "traversable", traversable)
-        object.__setattr__(self, "cost_norm", cost_norm)
-        object.__setattr__(self, "traversable_flat", traversable.astype(np.uint8).tobytes())
+        object.__setattr__(self, "traversable_lut", traversable_lut(self.allow_unknown))
+        object.__setattr__(self, "cost_norm_lut", COST_NORM_LUT)
 
     @cached_property
-    def cost_norm_flat(self) -> array:
-        """H*W doubles, row-major, as a Python array: indexing yields floats at list speed, and building
-        it is a memory copy (a list of 1.6 M floats took ~40 ms)."""
-        flat = array("d")
-        flat.frombytes(np.ascontiguousarray(self.cost_norm, dtype=np.float64).tobytes())
-        return flat
+    def traversable(self) -> np.ndarray:
+        """bool [H, W]: cost < 253, or unknown when allowed (built on first use)."""
+        out = np.frombuffer(self.traversable_lut, dtype=np.uint8)[self.cost].astype(bool)
+        out.setflags(write=False)
+        return out
+
+    @cached_property
+    def cost_norm(self) -> np.ndarray:
+        """float64 [H, W], 0..1 (1 also for unknown), built on first use."""
+        out = np.asarray(self.cost_norm_lut, dtype=np.float64)[self.cost]
+        out.setflags(write=False)
+        return out
 
     @property
     def shape(self) -> tuple[int, int]:
@@ -120,7 +129,7 @@ class GridCostmap:
     def is_free(self, x: float, y: float) -> bool:
         """True where the robot (a point on this inflated map) may be: cost < 253, unknown if allowed."""
         i, j = self.world_to_cell(np.array([x, y]))
-        return bool(self.in_bounds(np.array([i, j])) and self.traversable[i, j])
+        return bool(self.in_bounds(np.array([i, j])) and self.traversable_lut[self.cost[i, j]])
 
     def describe_cell(self, x: float, y: float) -> str:
         """A short phrase naming why a position is not free ('a lethal cell', 'outside the map')."""

@@ -4,7 +4,7 @@ Why not samples: a segment sampled every k metres can step over a wall thinner t
 visits every cell the segment enters, so a 1-cell wall is never crossed. A segment that passes
 exactly through a cell corner does not enter the diagonal neighbours (measure zero).
 
-Pure Python over the costmap's flat `bytes`/list caches: a few microseconds per segment, cheaper
+Pure Python over the costmap's cost bytes and its 256-entry tables: a few microseconds per segment, cheaper
 than numpy's per-call overhead for the short segments planners check (one call per motion).
 """
 
@@ -25,8 +25,7 @@ def _walk(costmap: GridCostmap, ax: float, ay: float, bx: float, by: float, want
     res = costmap.resolution
     x0, y0 = costmap.origin_xy
     h, w = costmap.cost.shape
-    trav = costmap.traversable_flat
-    cost = costmap.cost_norm_flat
+    cells, trav, norm = costmap.cost_bytes, costmap.traversable_lut, costmap.cost_norm_lut
     gx, gy = (ax - x0) / res, (ay - y0) / res  # grid coordinates (cells)
     ex, ey = (bx - x0) / res, (by - y0) / res
     j, i = math.floor(gx), math.floor(gy)
@@ -49,16 +48,16 @@ def _walk(costmap: GridCostmap, ax: float, ay: float, bx: float, by: float, want
     while True:
         if i < 0 or i >= h or j < 0 or j >= w:
             return _INF
-        k = i * w + j
-        if not trav[k]:
+        c = cells[i * w + j]
+        if not trav[c]:
             return _INF
         t_next = tmx if tmx < tmy else tmy
         if t_next >= 1.0:
             if want_cost:
-                total += (1.0 - t_prev) * length * cost[k]
+                total += (1.0 - t_prev) * length * norm[c]
             return total
         if want_cost:
-            total += (t_next - t_prev) * length * cost[k]
+            total += (t_next - t_prev) * length * norm[c]
         t_prev = t_next
         if tmx < tmy:
             j += sj

@@ -1,6 +1,6 @@
 """State and motion validity over a GridCostmap, for OMPL.
 
-States: a Python callable (x, y) -> cell lookup in a `bytes` cache, returning a real `bool` (OMPL
+States: a Python callable (x, y) -> the cell's cost byte through the traversability table, returning a real `bool` (OMPL
 2.x's nanobind bindings raise std::bad_cast on numpy bools). Straight motions (se2): a
 MotionValidator that walks every cell the segment enters (planners.traversal), one Python call
 per motion instead of one per interpolated state, and thin walls are never stepped over. Curved
@@ -25,13 +25,13 @@ def make_state_validity_fn(costmap: GridCostmap):
     x0, y0 = costmap.origin_xy
     inv_res = 1.0 / costmap.resolution
     h, w = costmap.cost.shape
-    trav = costmap.traversable_flat
+    cost, trav = costmap.cost_bytes, costmap.traversable_lut
     floor = math.floor
 
     def is_valid(state) -> bool:
         j = floor((state.getX() - x0) * inv_res)
         i = floor((state.getY() - y0) * inv_res)
-        return 0 <= i < h and 0 <= j < w and trav[i * w + j] == 1
+        return 0 <= i < h and 0 <= j < w and trav[cost[i * w + j]] == 1
 
     return is_valid
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from planners import INSCRIBED, LETHAL, UNKNOWN, GridCostmap, PlannerInputError
+from planners import FREE, INSCRIBED, LETHAL, UNKNOWN, GridCostmap, PlannerInputError
 from planners.traversal import polyline_cost, segment_cost, segment_is_free
 
 
@@ -67,3 +67,28 @@ def test_cost_integral_is_exact_per_cell() -> None:
     assert segment_cost(cm, (1.0, 5.5), (9.0, 5.5), 3.0) == pytest.approx(8.0 + 3.0)
     assert polyline_cost(cm, np.array([[1.0, 5.5], [5.0, 5.5], [9.0, 5.5]]), 3.0) == pytest.approx(11.0)
     assert segment_cost(cm, (1.0, 5.5), (9.0, 5.5), 0.0) == pytest.approx(8.0)
+
+
+def test_lookup_tables_give_the_normalised_cost_and_traversability_of_every_value() -> None:
+    cost = np.arange(256, dtype=np.uint8).reshape(16, 16)
+    for allow in (True, False):
+        cm = GridCostmap(cost, (0.0, 0.0), 1.0, allow_unknown=allow)
+        expected_norm = np.minimum(cost.astype(np.float64) / 252.0, 1.0)
+        expected_norm[cost == UNKNOWN] = 1.0
+        assert np.array_equal(cm.cost_norm, expected_norm)
+        expected_trav = (cost < INSCRIBED) | ((cost == UNKNOWN) if allow else False)
+        assert np.array_equal(cm.traversable, expected_trav)
+        assert all(cm.is_free(j + 0.5, i + 0.5) == bool(expected_trav[i, j]) for i in range(16) for j in range(16))
+
+
+def test_the_grid_owns_one_copy_and_planning_builds_no_per_cell_arrays() -> None:
+    from planners import plan
+
+    cost = np.zeros((400, 400), np.uint8)
+    cost[100:300, 200] = LETHAL
+    cm = GridCostmap(cost, (0.0, 0.0), 0.05)
+    cost[:] = FREE  # the caller's array stays writable and the grid keeps its own copy
+    assert not cm.cost.flags.writeable and int(cm.cost.max()) == LETHAL and cm.cost[0, 0] == 0
+    res = plan(cm, (5.0, 10.0, 0.0), (15.0, 10.0, None), seed=0)
+    assert res.success and res.length_m > 10.0  # round the wall
+    assert "cost_norm" not in cm.__dict__ and "traversable" not in cm.__dict__  # lazy numpy views never built

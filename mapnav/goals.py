@@ -91,7 +91,6 @@ def select_goals(
     if k < 1 or min_separation_m <= 0 or search_radius_m <= 0:
         raise MapnavError("select_goals needs k >= 1, min_separation_m > 0 and search_radius_m > 0")
     res = costmap.resolution
-    aff = costmap.affordance
     sigma = smooth_sigma_m / res
     win = costmap.observed_window
     if min_score <= 0:  # unobserved (zero) cells can be peaks too: search the whole grid
@@ -100,25 +99,35 @@ def select_goals(
         return []
     # Smoothing and peak finding only near the observed cells (the layer is 0 elsewhere): the crop's
     # margin covers the blur kernel and the NMS dilation, so the result equals the whole-grid one.
+    # Every later read goes through `near` (zero outside the crop), so no whole-grid array is built.
     margin = int(math.ceil(4 * sigma)) + 2 + max(1, int(math.floor(min_separation_m / res / 2))) + 1
-    i0, i1 = max(win[0].start - margin, 0), min(win[0].stop + margin, costmap.height)
-    j0, j1 = max(win[1].start - margin, 0), min(win[1].stop + margin, costmap.width)
-    crop = aff[i0:i1, j0:j1]
-    smooth = np.zeros_like(aff)
-    smooth[i0:i1, j0:j1] = cv2.GaussianBlur(crop, (0, 0), sigma) if sigma > 0.3 else crop
-    peaks = [(i + i0, j + j0) for i, j in _local_peaks(smooth[i0:i1, j0:j1], min_separation_m / res, min_score, k)]
+    c_i0, c_i1 = max(win[0].start - margin, 0), min(win[0].stop + margin, costmap.height)
+    c_j0, c_j1 = max(win[1].start - margin, 0), min(win[1].stop + margin, costmap.width)
+    aff = costmap.affordance_in((slice(c_i0, c_i1), slice(c_j0, c_j1)))  # [h, w] crop of the fused layer
+    smooth = cv2.GaussianBlur(aff, (0, 0), sigma) if sigma > 0.3 else aff
+
+    def near(a: np.ndarray, i0: int, i1: int, j0: int, j1: int) -> np.ndarray:
+        """Grid rows i0:i1, columns j0:j1 of the crop `a` (zero outside it)."""
+        out = np.zeros((i1 - i0, j1 - j0), dtype=a.dtype)
+        r0, r1, q0, q1 = max(i0, c_i0), min(i1, c_i1), max(j0, c_j0), min(j1, c_j1)
+        if r1 > r0 and q1 > q0:
+            out[r0 - i0 : r1 - i0, q0 - j0 : q1 - j0] = a[r0 - c_i0 : r1 - c_i0, q0 - c_j0 : q1 - c_j0]
+        return out
+
+    peaks = [(i + c_i0, j + c_j0) for i, j in _local_peaks(smooth, min_separation_m / res, min_score, k)]
     cost = costmap.cost
     robot_xy = robot_pose.xy
     out: list[GoalCandidate] = []
     for i, j in peaks:
-        score = float(np.clip(aff[i, j], 0.0, 1.0))
+        score = float(np.clip(aff[i - c_i0, j - c_j0], 0.0, 1.0))
+        peak_smooth = smooth[i - c_i0, j - c_j0]
         peak_xy = costmap.cell_to_world((i, j))
         # High-probability mass: cells above half the peak within half the separation.
         r = int(math.ceil(0.5 * min_separation_m / res))
         i0, i1 = max(i - r, 0), min(i + r + 1, costmap.height)
         j0, j1 = max(j - r, 0), min(j + r + 1, costmap.width)
-        patch = smooth[i0:i1, j0:j1]
-        pi, pj = np.nonzero(patch >= 0.5 * smooth[i, j])
+        patch = near(smooth, i0, i1, j0, j1)
+        pi, pj = np.nonzero(patch >= 0.5 * peak_smooth)
         wts = patch[pi, pj].astype(np.float64)
         mass_xy = costmap.cell_to_world(np.stack([pi + i0, pj + j0], 1)).T @ wts / wts.sum()
         # Acceptable cells near the mass; pick the closest, penalising unknown and far-side cells.
@@ -140,7 +149,7 @@ def select_goals(
         beyond = np.maximum((xy - mass_xy) @ away, 0.0)
         # Depth inside the region's core: a goal on the rim would let the robot stop, within the goal
         # tolerance, just outside it.
-        hot = (smooth[a0:a1, b0:b1] >= core_fraction * smooth[i, j]).astype(np.uint8)
+        hot = (near(smooth, a0, a1, b0, b1) >= core_fraction * peak_smooth).astype(np.uint8)
         depth = cv2.distanceTransform(np.pad(hot, 1), cv2.DIST_L2, 3)[1:-1, 1:-1] * res
         shallow = np.maximum(interior_margin_m - depth[ci, cj], 0.0)
         penalty = (d + behind_penalty * beyond + interior_weight * shallow

@@ -170,3 +170,39 @@ def test_bad_config_is_a_clear_error():
         CostmapConfig(inscribed_radius=0.3, inflation_radius=0.2)
     with pytest.raises(MapnavError, match="resolution"):
         CostmapConfig(resolution=0.0)
+
+
+def _full_grid_connected(cm, a, b) -> bool:
+    import cv2
+
+    cost = cm.cost
+    labels = cv2.connectedComponents(((cost < INSCRIBED) | (cost == NO_INFORMATION)).astype(np.uint8), connectivity=8)[1]
+    la, lb = labels[tuple(cm.world_to_cell(a))], labels[tuple(cm.world_to_cell(b))]
+    return la != 0 and la == lb
+
+
+@pytest.mark.parametrize("layout", ["enclosure", "wall_across", "random"])
+def test_components_on_the_written_crop_connect_exactly_as_on_the_whole_grid(layout):
+    cm = CostMap((0.0, 0.0), (6.0, 4.0))  # 80 x 120 cells
+    assert cm.component((1.0, 1.0)) == cm.component((5.0, 3.0)) == 1  # nothing written: all unknown
+    if layout == "enclosure":  # a closed ring of walls in the middle: its inside is cut off
+        ii, jj = np.mgrid[30:50, 50:70]
+        ring = (ii == 30) | (ii == 49) | (jj == 50) | (jj == 69)
+        cm.set_occupancy(np.stack([ii[ring], jj[ring]], 1), CELL_OCCUPIED)
+    elif layout == "wall_across":  # a wall from the bottom edge to the top edge: two halves
+        cm.set_occupancy(np.stack([np.arange(80), np.full(80, 60)], 1), CELL_OCCUPIED)
+    else:
+        rng = np.random.default_rng(0)
+        cm.set_occupancy(np.argwhere(np.ones((40, 40), bool)) + (20, 40), CELL_FREE)
+        cm.set_occupancy(np.argwhere(rng.random((40, 40)) < 0.08) + (20, 40), CELL_OCCUPIED)
+    rng = np.random.default_rng(1)
+    pts = rng.uniform((0.0, 0.0), (6.0, 4.0), (300, 2))
+    connected = same = 0
+    for a, b in zip(pts[:-1], pts[1:]):
+        ca, cb = cm.component(a), cm.component(b)
+        mine = ca != 0 and ca == cb
+        same += mine == _full_grid_connected(cm, a, b)
+        connected += mine
+    assert same == len(pts) - 1
+    assert 0 < connected < len(pts) - 1  # both kinds of pair occur
+    assert cm.component((-1.0, 1.0)) == -1

@@ -128,6 +128,9 @@ class CostMap:
         self._heat_sum = np.zeros(shape, dtype=np.float32)  # sum_k w_k h_k
         self.affordance_weight = np.zeros(shape, dtype=np.float32)  # sum_k w_k
         self._observed: tuple[int, int, int, int] | None = None  # (i0, i1, j0, j1) bounding every fused window
+        self._written: tuple[int, int, int, int] | None = None  # (i0, i1, j0, j1) bounding every cost write
+        self._cost_version = 0  # bumped by every cost write
+        self._labels: tuple[int, tuple[int, int], np.ndarray] | None = None  # (version, crop origin, labels)
         self.frames = 0
 
     @classmethod
@@ -206,6 +209,34 @@ class CostMap:
         if unknown_cost is not None:
             cost[cost == NO_INFORMATION] = np.uint8(unknown_cost)
         return cost, self.origin_xy, self.resolution
+
+    def component(self, xy_world) -> int:
+        """Connected-component label (8-connected) of xy's cell among traversable cells (cost < 253 or
+        unknown): 0 when the cell itself is not traversable, -1 off the map. Equal labels = connected.
+
+        Why on a crop: outside the box of every cost write all cells are unknown, i.e. traversable, so
+        the labels are computed on that box grown by one cell; the grown ring stands for the whole
+        outside (a cell outside the box takes the label of the nearest ring cell), which connects
+        exactly as the outside does. Cached until the next cost write.
+        """
+        import cv2
+
+        ij = self.world_to_cell(xy_world)
+        if not self.in_bounds(ij):
+            return -1
+        if self._written is None:
+            return 1  # all unknown: one component
+        if self._labels is None or self._labels[0] != self._cost_version:
+            i0, i1, j0, j1 = self._written
+            i0, j0 = max(i0 - 1, 0), max(j0 - 1, 0)
+            i1, j1 = min(i1 + 1, self.height), min(j1 + 1, self.width)
+            crop = self._cost[i0:i1, j0:j1]
+            traversable = ((crop < INSCRIBED) | (crop == NO_INFORMATION)).astype(np.uint8)
+            self._labels = (self._cost_version, (i0, j0), cv2.connectedComponents(traversable, connectivity=8)[1])
+        _, (i0, j0), labels = self._labels
+        i = min(max(int(ij[0]) - i0, 0), labels.shape[0] - 1)
+        j = min(max(int(ij[1]) - j0, 0), labels.shape[1] - 1)
+        return int(labels[i, j])
 
     def cost_at(self, xy_world) -> int:
         ij = self.world_to_cell(xy_world)
@@ -375,6 +406,9 @@ class CostMap:
         unknown = (self.occupancy[r0:r1, c0:c1] == CELL_UNKNOWN) & (cost < INSCRIBED)
         cost[unknown] = NO_INFORMATION
         self._cost[r0:r1, c0:c1] = cost
+        self._cost_version += 1
+        old = self._written or (r0, r1, c0, c1)
+        self._written = (min(old[0], r0), max(old[1], r1), min(old[2], c0), max(old[3], c1))
 
     def _update_affordance(self, frame: Frame, heatmap: np.ndarray) -> None:
         """Splat one frame's heatmap: floor cells by looking each cell up in the image (dense even far

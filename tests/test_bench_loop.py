@@ -53,6 +53,7 @@ def test_ratios_are_computed_from_the_stage_figures(bench):
     assert f["grounding_over_render"] == pytest.approx(f["grounding_ms"] / f["render_ms"])
     assert f["decision_over_render"] == pytest.approx(f["decision_ms"] / f["render_ms"])
     assert f["ahd_over_bilinear"] == pytest.approx(f["ahd_decoder_ms"] / f["bilinear_decoder_ms"])
+    assert 0 < f["ahd_share_of_forward"] < 1  # the decoder is part of the forward it is compared with
     assert f["projection_loop_over_vectorised"] == pytest.approx(f["projection_loop_ms"] / f["projection_ms"])
     # the decision contains its parts
     for w in bench["worlds"]:
@@ -91,6 +92,8 @@ def test_planner_table_compares_with_grid_astar_on_the_same_costmap(bench):
                 assert 0.7 < p["length_over_astar"] < 2.0
     g = bench["goto"]
     assert g["exit_code"] in (0, 3, 4) and g["peak_rss_bytes"] > 100e6  # torch + pybullet are loaded
+    assert g["sim_time_s"] > 0 and g["real_time_factor"] == pytest.approx(g["sim_time_s"] / g["episode_wall_s"])
+    assert bench["figures"]["goto_real_time_factor"] == g["real_time_factor"]
 
 
 def test_per_pixel_reference_projection_equals_the_vectorised_one():
@@ -104,3 +107,20 @@ def test_per_pixel_reference_projection_equals_the_vectorised_one():
         assert len(xy) > 100 and xy.shape == xy_loop.shape
         assert np.allclose(xy, xy_loop, atol=1e-9) and np.array_equal(w, w_loop)
     assert not math.isnan(float(xy.sum()))
+
+
+@pytest.mark.slow
+def test_eval_scaling_reports_throughput_and_the_peak_rss_of_the_whole_process_tree(tmp_path):
+    from mapnav.benchmarks.loop import eval_scaling
+
+    e = eval_scaling(2, "oracle", tmp_path, max_time_s=1.0)
+    assert len(e["episodes"]) == 2
+    for w, key in ((1, "1_worker"), (2, "2_workers")):
+        assert e[f"wall_{key}_s"] > 0
+        assert e[f"episodes_per_min_{key}"] == pytest.approx(60 * 2 / e[f"wall_{key}_s"], rel=0.01)
+        assert e[f"peak_rss_{key}_bytes"] > 100e6  # pybullet, numpy and cv2 in each simulating process
+        rows = (tmp_path / f"eval-{w}" / "episodes.jsonl").read_text().splitlines()
+        assert len(rows) == 2
+    # two simulating workers beside the parent weigh more than one process simulating alone
+    assert e["peak_rss_2_workers_bytes"] > e["peak_rss_1_worker_bytes"]
+    assert e["speedup"] == pytest.approx(e["wall_1_worker_s"] / e["wall_2_workers_s"], rel=0.01)

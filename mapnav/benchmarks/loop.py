@@ -3,11 +3,13 @@
 Why ratios: the machines are shared and noisy, so every target compares two things timed side by side
 in the same run (stages alternate round by round, so a busy machine slows all of them alike):
 - grounding (grounder.predict, batch 1, 2 threads) <= 1.0x the camera render (env.observe, 224 x 224);
-- the AHD decoder <= 1.3x a bilinear decoder on the same backbone features (mapnav.robomap.benchmark.timing);
+- the AHD decoder <= 20 % of the whole model forward (timed side by side; the decoder should be light next
+  to the backbone), reported beside AHD / bilinear on the same backbone features;
 - the whole decision (render -> ground -> costmap update -> candidates -> reachability -> plan) <= 2.0x render;
 - median planning time of the navigator's planner <= 50 ms, path length within 10 % of grid A*'s;
-- peak RSS of a `mapnav goto` subprocess <= 1.5 GB;
-- `mapnav eval` on 2 workers >= 1.7x faster than on 1 (a small subset of the standard suite).
+- peak RSS of a `mapnav goto` subprocess <= 1.5 GB (its real-time factor, simulated over wall seconds, beside it);
+- `mapnav eval` on 2 workers >= 1.7x faster than on 1 (a small subset of the standard suite, each run in its
+  own process: episodes per minute and the peak RSS of its process tree are reported for both).
 
 Reference implementations timed in the same run: the vectorised projection vs a per-pixel Python loop
 (kept here only), OMPL vs grid A* on the same costmap, AHD vs bilinear on the same features.
@@ -41,7 +43,7 @@ GOTO_RSS_LIMIT_BYTES = 1.5e9
 # (figure key, comparison, limit, description); the figures are computed by `targets`.
 TARGETS: tuple[tuple[str, str, float, str], ...] = (
     ("grounding_over_render", "<=", 1.0, "grounding forward / camera render"),
-    ("ahd_over_bilinear", "<=", 1.3, "AHD decoder / bilinear decoder (same features)"),
+    ("ahd_share_of_forward", "<=", 0.20, "AHD decoder / model forward (share)"),
     ("decision_over_render", "<=", 2.0, "decision (frame -> plan) / camera render"),
     ("planning_median_ms", "<=", 50.0, "median planning time (navigator's planner), ms"),
     ("planning_length_over_astar", "<=", 1.10, "worst path length / grid A* length"),
@@ -252,37 +254,84 @@ def goto_peak_rss(case, weights: Path, trained: bool, max_time_s: float) -> dict
     if proc.returncode not in (0, 3, 4):
         tail = (proc.stderr or proc.stdout).strip().splitlines()[-1:] or ["?"]
         raise MapnavError(f"bench: the goto run failed with exit {proc.returncode}: {tail[0]}")
-    outcome = None
+    outcome = sim_s = episode_wall_s = None
     try:
         import json
 
-        outcome = json.loads(proc.stdout.strip().splitlines()[-1])["outcome"]
-    except (ValueError, IndexError, KeyError):
+        row = json.loads(proc.stdout.strip().splitlines()[-1])
+        outcome, sim_s, episode_wall_s = row["outcome"], float(row["sim_time_s"]), float(row["wall_s"])
+    except (ValueError, IndexError, KeyError, TypeError):
         pass
+    rtf = sim_s / episode_wall_s if sim_s is not None and episode_wall_s else None
     return {"peak_rss_bytes": int(peak_kib) * 1024, "exact": peak_kib > before, "exit_code": proc.returncode,
             "outcome": outcome, "wall_s": round(wall, 2), "world": case.world, "max_time_s": max_time_s,
+            "sim_time_s": sim_s, "episode_wall_s": episode_wall_s, "real_time_factor": rtf,
             "weights": "shipped" if trained else "fresh sim-small (untrained)"}
 
 
-def eval_scaling(n_episodes: int, grounder: str, workdir: Path) -> dict[str, Any]:
-    """Wall time of the same standard-suite subset (evenly spaced episodes) on 1 and on 2 workers."""
+def _eval_subset(ids: list[str], grounder: str, out: Path, workers: int, max_time_s: float | None) -> None:
+    """Child-process body of eval_scaling: run_suite over the standard episodes `ids` (summary.json has the wall)."""
     from mapnav.episodes.evaluate import run_suite
     from mapnav.episodes.suite import Suite, load_suite
 
     suite = load_suite(STANDARD_SUITE)
-    eps = suite.episodes
+    eps = {e.id: e if max_time_s is None else e.model_copy(update={"max_time": max_time_s}) for e in suite.episodes}
+    sub = Suite(name="bench-subset", path=suite.path, episodes=tuple(eps[i] for i in ids), max_time=suite.max_time)
+    run_suite(sub, [grounder], out, workers=workers, progress=False, log=lambda m: None)
+
+
+def _tree_rss_bytes(proc) -> int:
+    """RSS of a psutil process and all its descendants (processes that exit meanwhile count as 0)."""
+    import psutil
+
+    total = 0
+    for p in [proc, *proc.children(recursive=True)]:
+        try:
+            total += p.memory_info().rss
+        except (psutil.NoSuchProcess, psutil.AccessDenied):
+            pass
+    return total
+
+
+def eval_scaling(n_episodes: int, grounder: str, workdir: Path, sample_s: float = 0.1,
+                 max_time_s: float | None = None) -> dict[str, Any]:
+    """The same standard-suite subset (evenly spaced episodes) on 1 and on 2 workers, each run in its own
+    spawned process: run_suite's wall time, episodes per minute, and the peak RSS of the process tree
+    (the eval process plus its workers, sampled every `sample_s`). max_time_s: shorter episodes (tests)."""
+    import json
+    import multiprocessing as mp
+
+    import psutil
+
+    from mapnav.episodes.evaluate import SUMMARY_FILE
+    from mapnav.episodes.suite import load_suite
+
+    eps = load_suite(STANDARD_SUITE).episodes
     pick = np.unique(np.linspace(0, len(eps) - 1, min(n_episodes, len(eps))).round().astype(int))
-    sub = Suite(name="bench-subset", path=suite.path, episodes=tuple(eps[i] for i in pick), max_time=suite.max_time)
-    walls = {}
-    rows = {}
+    ids = [eps[i].id for i in pick]
+    walls, rss = {}, {}
     for workers in (1, 2):
         out = workdir / f"eval-{workers}"
-        t0 = time.perf_counter()
-        summary = run_suite(sub, [grounder], out, workers=workers, progress=False, log=lambda m: None)
-        walls[workers] = time.perf_counter() - t0
-        rows[workers] = summary
-    return {"episodes": [e.id for e in sub.episodes], "grounder": grounder, "wall_1_worker_s": round(walls[1], 2),
-            "wall_2_workers_s": round(walls[2], 2), "speedup": walls[1] / walls[2]}
+        child = mp.get_context("spawn").Process(target=_eval_subset, args=(ids, grounder, out, workers, max_time_s))
+        child.start()
+        peak = 0
+        try:
+            watched = psutil.Process(child.pid)
+            while child.is_alive():
+                peak = max(peak, _tree_rss_bytes(watched))
+                child.join(sample_s)
+        except psutil.NoSuchProcess:
+            pass
+        child.join()
+        if child.exitcode != 0:
+            raise MapnavError(f"bench: the {workers}-worker eval process failed with exit {child.exitcode}")
+        walls[workers] = float(json.loads((out / SUMMARY_FILE).read_text())["wall_s"])
+        rss[workers] = peak
+    return {"episodes": ids, "grounder": grounder, "wall_1_worker_s": round(walls[1], 2),
+            "wall_2_workers_s": round(walls[2], 2), "speedup": walls[1] / walls[2],
+            "episodes_per_min_1_worker": 60.0 * len(ids) / walls[1],
+            "episodes_per_min_2_workers": 60.0 * len(ids) / walls[2],
+            "peak_rss_1_worker_bytes": rss[1], "peak_rss_2_workers_bytes": rss[2]}
 
 
 # --- the whole benchmark --------------------------------------------------------------------------------
@@ -360,11 +409,17 @@ def run_loop_benchmark(frames: int = 10, worlds: tuple[str, ...] = STANDARD_WORL
         "grounding_over_render": ratio(stages["grounding"], stages["render"]),
         "model_forward_over_render": tm["forward_over_render"],
         "ahd_over_bilinear": tm["ahd_over_bilinear"],
+        "ahd_share_of_forward": tm["ahd_share_of_forward"],
         "decision_over_render": ratio(stages["decision"], stages["render"]),
         "planning_median_ms": _median(plan_meds) if len(plan_meds) == len(rows) else None,
         "planning_length_over_astar": max(ratios) if len(ratios) == len(rows) else None,
         "goto_peak_rss_gb": None if goto_fig is None else goto_fig["peak_rss_bytes"] / 1e9,
+        "goto_real_time_factor": None if goto_fig is None else goto_fig["real_time_factor"],
         "eval_speedup_2_workers": None if eval_fig is None else eval_fig["speedup"],
+        "eval_episodes_per_min_1_worker": None if eval_fig is None else eval_fig["episodes_per_min_1_worker"],
+        "eval_episodes_per_min_2_workers": None if eval_fig is None else eval_fig["episodes_per_min_2_workers"],
+        "eval_peak_rss_gb": None if eval_fig is None else max(eval_fig["peak_rss_1_worker_bytes"],
+                                                               eval_fig["peak_rss_2_workers_bytes"]) / 1e9,
     }
     result = {
         "model": "shipped robomap-sim-small" if trained else "fresh sim-small (untrained: shipped weights missing); "

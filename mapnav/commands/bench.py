@@ -86,6 +86,7 @@ def _loop_tables(r: dict):
     t.add_row("model forward (timing(), interleaved with render)", _ms(tm["forward_ms"]), style="dim")
     t.add_row("AHD decoder / bilinear decoder (same features)",
               f"{_ms(tm['ahd_decoder_ms'])} / {_ms(tm['bilinear_decoder_ms'])}", style="dim")
+    t.add_row("AHD decoder share of the model forward", f"{100 * tm['ahd_share_of_forward']:.1f} %", style="dim")
     p = Table(title="planners on the navigator's costmap after the decisions (goal: best candidate)")
     for col in ("world", "planner", "success", "length m", "/ A*", "ms"):
         p.add_column(col, justify="left" if col in ("world", "planner") else "right")
@@ -103,12 +104,18 @@ def _loop_tables(r: dict):
                   f"[{style}]{row['status']}[/{style}]")
     extra = []
     if r["goto"] is not None:
-        extra.append(f"goto peak RSS {r['goto']['peak_rss_bytes'] / 1e9:.3f} GB ({r['goto']['weights']}, outcome "
-                     f"{r['goto']['outcome']}, {r['goto']['wall_s']} s wall)")
+        g = r["goto"]
+        rtf = "-" if g["real_time_factor"] is None else f"{g['real_time_factor']:.2f}x real time"
+        extra.append(f"goto peak RSS {g['peak_rss_bytes'] / 1e9:.3f} GB ({g['weights']}, outcome "
+                     f"{g['outcome']}, {g['wall_s']} s wall; {g['sim_time_s']} s simulated in "
+                     f"{g['episode_wall_s']} s of episode wall: {rtf})")
     if r["eval"] is not None:
         e = r["eval"]
         extra.append(f"eval of {len(e['episodes'])} episode(s) with {e['grounder']}: {e['wall_1_worker_s']} s on 1 "
-                     f"worker, {e['wall_2_workers_s']} s on 2 ({e['speedup']:.2f}x)")
+                     f"worker, {e['wall_2_workers_s']} s on 2 ({e['speedup']:.2f}x); "
+                     f"{e['episodes_per_min_1_worker']:.1f} / {e['episodes_per_min_2_workers']:.1f} episodes per "
+                     f"minute; peak RSS {e['peak_rss_1_worker_bytes'] / 1e9:.2f} / "
+                     f"{e['peak_rss_2_workers_bytes'] / 1e9:.2f} GB (process tree)")
     return [t, p, g, *extra]
 
 

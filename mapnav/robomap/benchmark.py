@@ -298,7 +298,8 @@ def timing(model, repeats: int = 20, world: str = "sweepers") -> dict[str, Any]:
     Render = SimEnv.observe() on a shipped world (PyBullet TinyRenderer: 224 x 224 RGB + depth + seg).
     Forward and render alternate round by round (as do the two decoders), so a busy machine slows both
     alike and the ratios stay meaningful. Keys (medians, plus *_min_ms): forward_ms, render_ms,
-    forward_over_render, backbone_ms, ahd_decoder_ms, bilinear_decoder_ms, ahd_over_bilinear. The AHD
+    forward_over_render, backbone_ms, ahd_decoder_ms, bilinear_decoder_ms, ahd_over_bilinear, and
+    ahd_share_of_forward (AHD over the whole forward, the two alternating in the decoder rounds). The AHD
     decoder is the model's own when it is one, else a fresh AHD of its config; the bilinear one is fresh
     (timing does not depend on weight values).
     """
@@ -330,7 +331,7 @@ def timing(model, repeats: int = 20, world: str = "sweepers") -> dict[str, Any]:
                     fn()
             return run
 
-        parts = _interleaved_ms({"backbone": infer(lambda: model.backbone(x, text)),
+        parts = _interleaved_ms({"forward_again": _forward_fn(model), "backbone": infer(lambda: model.backbone(x, text)),
                                  "ahd": infer(lambda: ahd(f_low)), "bilinear": infer(lambda: bilinear(f_low))},
                                 repeats)
     finally:
@@ -341,6 +342,7 @@ def timing(model, repeats: int = 20, world: str = "sweepers") -> dict[str, Any]:
             "forward_over_render": med["forward"] / med["render"],
             "backbone_ms": med["backbone"], "ahd_decoder_ms": med["ahd"], "bilinear_decoder_ms": med["bilinear"],
             "ahd_over_bilinear": med["ahd"] / med["bilinear"],
+            "ahd_share_of_forward": med["ahd"] / med["forward_again"],
             "forward_min_ms": low["forward"], "render_min_ms": low["render"], "ahd_decoder_min_ms": low["ahd"],
             "bilinear_decoder_min_ms": low["bilinear"],
             "threads": THREADS, "repeats": int(repeats), "world": world}

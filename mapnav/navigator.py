@@ -32,7 +32,7 @@ from mapnav.control.recoveries import default_recoveries
 from mapnav.geometry import wrap_angle
 from mapnav.goals import ACCEPT, LOOK_AROUND, LOOK_CLOSER, Decision, GoalCandidate, RefusalPolicy, select_goals
 from mapnav.grounding import Grounder, Heatmap
-from mapnav.mapping.costmap import INSCRIBED, NO_INFORMATION, CostMap, CostmapConfig
+from mapnav.mapping.costmap import CostMap, CostmapConfig
 from mapnav.nav.config import NavConfig
 from mapnav.nav.decision import NavDecision, bearing, best_view_score, closer_look_done
 from mapnav.nav.drive import Fallback, Leg, fade_reason, goal_blocked, is_fading, moved_m, should_refine
@@ -68,7 +68,6 @@ class Navigator:
         self._result: EpisodeResult | None = None
         self._last_ground_t = -math.inf
         self._grid = None  # (costmap.frames, planners.GridCostmap) cache
-        self._components = None  # (costmap.frames, connected-component labels of traversable cells)
         self._t_wall0 = time.perf_counter()
 
     # ---- the episode ---------------------------------------------------------------------------
@@ -394,19 +393,11 @@ class Navigator:
     def reachable(self, cand: GoalCandidate) -> bool:
         """Whether the candidate's cell connects to the robot's through traversable cells (free,
         inflated or unknown) on the current map: a goal inside a seen enclosure is not worth planning."""
-        import cv2
-
-        if self._components is None or self._components[0] != self.costmap.frames:
-            cost = self.costmap.cost
-            traversable = ((cost < INSCRIBED) | (cost == NO_INFORMATION)).astype(np.uint8)
-            self._components = (self.costmap.frames, cv2.connectedComponents(traversable, connectivity=8)[1])
-        labels = self._components[1]
-        here = self.costmap.world_to_cell(self.env.pose.xy)
-        there = self.costmap.world_to_cell((cand.x, cand.y))
-        if not (self.costmap.in_bounds(here) and self.costmap.in_bounds(there)):
+        mine = self.costmap.component(self.env.pose.xy)
+        there = self.costmap.component((cand.x, cand.y))
+        if mine < 0 or there < 0:  # off the map
             return True
-        mine = labels[here[0], here[1]]
-        return mine == 0 or labels[there[0], there[1]] == mine
+        return mine == 0 or there == mine
 
     # ---- planning ------------------------------------------------------------------------------
 
@@ -414,9 +405,9 @@ class Navigator:
         """The planners' view of the costmap, rebuilt only after the map took a new frame."""
         from planners import GridCostmap
 
-        if self._grid is None or self._grid[0] != self.costmap.frames:
-            cost, origin, res = self.costmap.planner_grid()
-            self._grid = (self.costmap.frames, GridCostmap(cost, origin, res))
+        if self._grid is None or self._grid[0] != self.costmap.frames:  # GridCostmap copies the cost once
+            cm = self.costmap
+            self._grid = (cm.frames, GridCostmap(cm.cost, cm.origin_xy, cm.resolution))
         return self._grid[1]
 
     def plan(self, cand: GoalCandidate):

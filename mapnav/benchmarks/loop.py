@@ -187,7 +187,8 @@ def bench_world(case, grounder, trained: bool, frames: int, planner_names: list[
             if cands:
                 cand = cands[0]
                 _, t_reach = _timed(lambda: nav.reachable(cand))
-                grid, t_grid = _timed(lambda: GridCostmap(*nav.costmap.planner_grid()))
+                grid, t_grid = _timed(lambda: GridCostmap(nav.costmap.cost, nav.costmap.origin_xy,
+                                                          nav.costmap.resolution))  # as the navigator builds it
                 res, t_plan = _timed(lambda: nav.plan(cand))  # what the navigator runs: grid + plan()
                 if res.success:
                     path = res.path

@@ -138,3 +138,19 @@ def test_token_fusion_ignores_padding_and_needs_token_features():
     assert (changed - full).abs().max() > 1e-4
     with pytest.raises(MapnavError, match="token-level"):
         model(img, torch.randn(1, 384))
+
+
+def test_the_grounders_in_place_pre_and_post_processing_equals_the_models_own_bit_for_bit():
+    from mapnav.robomap.grounder import SHIPPED_WEIGHTS, RobomapGrounder
+
+    g = RobomapGrounder(SHIPPED_WEIGHTS)
+    rgb = np.random.default_rng(3).integers(0, 256, (224, 224, 3), dtype=np.uint8)
+    text = "free space between the sweepers"
+    got = g.heatmap_224(rgb, text)
+    m = g.model
+    with torch.inference_mode():
+        img = torch.from_numpy(np.ascontiguousarray(rgb.transpose(2, 0, 1)))[None]
+        want = m.heatmap(m(m.normalise(img), g._text_embedding(text)))[0, 0].numpy()
+    assert got.dtype == np.float32 and got.shape == (224, 224)
+    assert np.array_equal(got, want)
+    assert np.array_equal(g.predict(rgb, text).values, want)  # a 224 x 224 image needs no resize either way

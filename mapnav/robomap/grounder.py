@@ -76,10 +76,13 @@ class RobomapGrounder(Grounder):
         text = validate_instruction(instruction)
         if rgb.shape[:2] != (MODEL_SIZE, MODEL_SIZE):
             rgb = cv2.resize(rgb, (MODEL_SIZE, MODEL_SIZE), interpolation=cv2.INTER_AREA)
+        m = self.model
         with torch.inference_mode():
-            img = torch.from_numpy(np.ascontiguousarray(rgb.transpose(2, 0, 1)))[None]  # [1, 3, 224, 224]
-            logits = self.model(self.model.normalise(img), self._text_embedding(text))
-            return self.model.heatmap(logits)[0, 0].numpy().astype(np.float32)
+            img = torch.from_numpy(np.ascontiguousarray(rgb.transpose(2, 0, 1)))[None]  # uint8 [1, 3, 224, 224]
+            # m.normalise and m.heatmap computed in place: the same operations on the same values, without
+            # the temporaries (the float copy of the image is the only new input tensor)
+            x = img.float().div_(255.0).sub_(m.pixel_mean).div_(m.pixel_std)
+            return m(x, self._text_embedding(text)).sigmoid_()[0, 0].numpy()  # float32 [224, 224], a view
 
     def predict(self, view: View, instruction: str) -> Heatmap:
         rgb = _check_rgb(as_view(view).rgb)

@@ -206,3 +206,32 @@ def test_components_on_the_written_crop_connect_exactly_as_on_the_whole_grid(lay
     assert same == len(pts) - 1
     assert 0 < connected < len(pts) - 1  # both kinds of pair occur
     assert cm.component((-1.0, 1.0)) == -1
+
+
+def test_an_anchored_layer_keeps_the_goal_in_the_anchor_views_region():
+    """A later view that calls another place hot (a view-relative goal seen from elsewhere) cannot move
+    the fused peak out of the region the anchor view found; it can still move it within the region."""
+    from mapnav.mapping.costmap import CostMap
+
+    cm = CostMap((0.0, 0.0), (10.0, 10.0))
+    n = cm.width
+    first = np.zeros((n, n), np.float32)
+    first[40:60, 20:40] = 0.8  # the anchor view: hot at x 1-2 m, y 2-3 m
+    cm.fuse_affordance(first, np.full((n, n), 0.2, np.float32))
+    support = cm.view_support(0.5)
+    assert support.sum() == 400
+    cm.anchor(support, margin_m=0.5)
+    later = np.zeros((n, n), np.float32)
+    later[40:60, 140:160] = 1.0  # a closer view calls x 7-8 m hot (weight 5x the first's)
+    later[50:60, 20:30] = 1.0  # and agrees on part of the anchored region
+    cm.fuse_affordance(later, np.full((n, n), 1.0, np.float32))
+    aff = cm.affordance
+    assert aff[40:60, 140:160].max() == 0.0  # outside the anchor: nothing can become a goal
+    i, j = np.unravel_index(np.argmax(aff), aff.shape)
+    assert 50 <= i < 60 and 20 <= j < 30  # the peak moved within the region, to where both agree
+    assert np.allclose(cm.affordance_in((slice(40, 60), slice(140, 160))), 0.0)
+    cm.anchor(None, 0.5)
+    assert cm.affordance[50, 150] > 0.8  # lifted: the layer itself was kept whole
+    cm.anchor(support, 0.5)
+    cm.reset_affordance()
+    assert cm.anchored is None and cm.view_support(0.5) is None

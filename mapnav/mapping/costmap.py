@@ -35,6 +35,13 @@ there" lowers the cell, and a close look outweighs a distant one. Why not log-od
 on the heatmap's own [0, 1] scale (a region seen consistently at 0.7 stays 0.7), so the refusal
 threshold means the same thing for one view and for a look-around. A look-around accumulates evidence
 by coverage: each view adds the cells it saw, overlapping views average.
+
+Anchoring (`anchor`): a goal whose meaning depends on the viewpoint ("left of the chair", "the
+nearest cone", "4 m along the path") is defined by the view in which it was grounded; a view from
+elsewhere calls another place "left of". `view_support` gives the cells that view found hot, and
+`anchor(support, margin)` confines the fused layer to them (grown by a margin): later views still
+fuse there, confirming the goal or moving its peak within the region, and the obstacle layer takes
+them all, but nothing outside the anchored region can become a goal.
 """
 
 from __future__ import annotations
@@ -131,6 +138,8 @@ class CostMap:
         self._written: tuple[int, int, int, int] | None = None  # (i0, i1, j0, j1) bounding every cost write
         self._cost_version = 0  # bumped by every cost write
         self._labels: tuple[int, tuple[int, int], np.ndarray] | None = None  # (version, crop origin, labels)
+        self._last_view: tuple[tuple[slice, slice], np.ndarray] | None = None  # (window, h_k where observed)
+        self.anchored: np.ndarray | None = None  # bool [H, W]: where the affordance may be non-zero (None: anywhere)
         self.frames = 0
 
     @classmethod
@@ -197,7 +206,36 @@ class CostMap:
         denom = self.affordance_weight[window] + np.float32(self.config.affordance_prior_weight)
         out = np.zeros(heat.shape, dtype=np.float32)
         np.divide(heat, denom, out=out, where=denom > 0)
+        if self.anchored is not None:
+            out *= self.anchored[window]
         return out
+
+    def view_support(self, fraction: float) -> np.ndarray | None:
+        """bool [H, W]: cells where the last fused view's heat is >= fraction x that view's hottest
+        cell (None before any view, or when the view saw nothing hot)."""
+        if self._last_view is None:
+            return None
+        win, heat = self._last_view
+        peak = float(heat.max()) if heat.size else 0.0
+        if peak <= 0.0:
+            return None
+        out = np.zeros(self.shape, dtype=bool)
+        out[win] = heat >= fraction * peak
+        return out
+
+    def anchor(self, support: np.ndarray | None, margin_m: float) -> None:
+        """Confine the affordance layer to `support` (bool [H, W]) grown by margin_m; None lifts it."""
+        if support is None:
+            self.anchored = None
+            return
+        import cv2
+
+        r = max(0, int(round(margin_m / self.resolution)))
+        grown = support.astype(np.uint8)
+        if r:
+            kernel = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * r + 1, 2 * r + 1))
+            grown = cv2.dilate(grown, kernel)
+        self.anchored = grown.astype(bool)
 
     def planner_grid(self, unknown_cost: int | None = None) -> tuple[np.ndarray, tuple[float, float], float]:
         """(cost uint8 [H, W], origin_xy, resolution) for `planners.GridCostmap`.
@@ -258,6 +296,7 @@ class CostMap:
         weight = np.maximum(np.asarray(weight, dtype=np.float32), 0.0)
         self._heat_sum[win] += weight * heat
         self.affordance_weight[win] += weight
+        self._last_view = (win, np.where(weight > 0, heat, np.float32(0.0)))
         rows, cols = (range(self.height)[win[0]], range(self.width)[win[1]])
         if len(rows) and len(cols):
             box = (rows.start, rows.stop, cols.start, cols.stop) if rows.step == 1 == cols.step else \
@@ -270,6 +309,8 @@ class CostMap:
         self._heat_sum[:] = 0
         self.affordance_weight[:] = 0
         self._observed = None
+        self._last_view = None
+        self.anchored = None
 
     # ---- updates -------------------------------------------------------------------------------
 

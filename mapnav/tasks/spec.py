@@ -41,19 +41,23 @@ class RelationInfo:
     category_only: bool = False  # nearest/farthest: "the nearest cone" chooses among a category
     kind: str = "object"  # "object" | "path" | "area": which names `objects` accepts
     summary: str = ""
+    view_relative: bool = False  # the region depends on where it is seen from (the start view)
 
 
 RELATIONS: dict[str, RelationInfo] = {
     "at": RelationInfo(1, summary="within 0.6 m of the object"),
     "near": RelationInfo(1, summary="within 1.5 m of the object"),
     "between": RelationInfo(2, summary="the strip between two objects (two instances for [cat, cat])"),
-    "left_of": RelationInfo(1, summary="beside the object on the viewer's left, seen from the start"),
-    "right_of": RelationInfo(1, summary="beside the object on the viewer's right, seen from the start"),
-    "in_front_of": RelationInfo(1, summary="on the object's side facing the start"),
-    "behind": RelationInfo(1, summary="on the object's side away from the start"),
-    "nearest": RelationInfo(1, category_only=True, summary="at the instance nearest the start"),
-    "farthest": RelationInfo(1, category_only=True, summary="at the instance farthest from the start"),
-    "along": RelationInfo(1, takes_distance=True, kind="path",
+    "left_of": RelationInfo(1, summary="beside the object on the viewer's left, seen from the start",
+                            view_relative=True),
+    "right_of": RelationInfo(1, summary="beside the object on the viewer's right, seen from the start",
+                             view_relative=True),
+    "in_front_of": RelationInfo(1, summary="on the object's side facing the start", view_relative=True),
+    "behind": RelationInfo(1, summary="on the object's side away from the start", view_relative=True),
+    "nearest": RelationInfo(1, category_only=True, summary="at the instance nearest the start", view_relative=True),
+    "farthest": RelationInfo(1, category_only=True, summary="at the instance farthest from the start",
+                             view_relative=True),
+    "along": RelationInfo(1, takes_distance=True, kind="path", view_relative=True,
                           summary="on a path, `distance` m ahead of the start (None: the path's end)"),
     "free_space_in": RelationInfo(1, kind="area", summary="open floor in a flat area (rug, lawn) or the room"),
 }

@@ -34,7 +34,7 @@ from mapnav.goals import ACCEPT, LOOK_AROUND, LOOK_CLOSER, Decision, GoalCandida
 from mapnav.grounding import Grounder, Heatmap
 from mapnav.mapping.costmap import CostMap, CostmapConfig
 from mapnav.nav.config import NavConfig
-from mapnav.nav.decision import NavDecision, bearing, best_view_score, closer_look_done
+from mapnav.nav.decision import NavDecision, bearing, best_view_score, closer_look_done, view_relative_relation
 from mapnav.nav.drive import Fallback, Leg, fade_reason, goal_blocked, is_fading, moved_m, should_refine
 from mapnav.nav.result import (FAILED, REACHED, REFUSED, EpisodeResult, candidate_rows, driven_length,
                                fallback_row, no_goal_reason)
@@ -69,6 +69,8 @@ class Navigator:
         self._last_ground_t = -math.inf
         self._grid = None  # (costmap.frames, planners.GridCostmap) cache
         self._t_wall0 = time.perf_counter()
+        self._view_relative: str | None = None  # the instruction's relation when it is view-relative
+        self._anchor_view: tuple[float, float, np.ndarray | None] = (-1.0, 0.0, None)  # (confidence, t, support)
 
     # ---- the episode ---------------------------------------------------------------------------
 
@@ -96,6 +98,7 @@ class Navigator:
 
     def _episode(self, r: EpisodeResult) -> None:
         self.grounder.prepare([self._instruction])  # lazily-loaded parts (the text encoder) before the clock starts
+        self._view_relative = view_relative_relation(self.grounder, self._instruction)
         cands, decision, grounding_ms = self._decide(r)
         r.confidence = round(float(decision.best_score), 4)
         r.candidates = candidate_rows(cands)
@@ -104,8 +107,25 @@ class Navigator:
             r.outcome, r.reason = REFUSED, decision.refusal.reason
             r.decision_ms = round(grounding_ms, 2)
             return
+        cands = self._anchor(cands)
         self._event(f"{len(cands)} candidate(s); best {cands[0].score:.2f} at ({cands[0].x:.2f}, {cands[0].y:.2f})")
         self._pursue(r, cands, grounding_ms)
+
+    def _anchor(self, cands: list[GoalCandidate]) -> list[GoalCandidate]:
+        """For a view-relative instruction, confine the goal to the region its anchor view found (the most
+        confident view of the decision): later views, seen from elsewhere, would call another place
+        "left of" or "4 m along". Returns the candidates on the anchored map (unchanged otherwise)."""
+        conf, t, support = self._anchor_view
+        if not self._view_relative or support is None:
+            return cands
+        self.costmap.anchor(support, self.config.anchor_margin_m)
+        anchored = self.candidates()
+        if not anchored:  # the fused peaks all lie outside the anchor view's region: keep the map as it was
+            self.costmap.anchor(None, 0.0)
+            return cands
+        self._event(f"{self._view_relative} is view-relative: the goal is anchored to the view at t={t:.1f}s "
+                    f"(confidence {conf:.2f})")
+        return anchored
 
     # ---- 1. the decision -----------------------------------------------------------------------
 
@@ -380,6 +400,9 @@ class Navigator:
             o.on_frame(frame, heat)
         self.costmap.update(frame, heat.values)
         self._last_ground_t = self.env.time
+        if self._view_relative and self.costmap.anchored is None and heat.confidence > self._anchor_view[0]:
+            # the most confident view before the goal is chosen is the one the goal will be anchored to
+            self._anchor_view = (heat.confidence, self.env.time, self.costmap.view_support(self.config.anchor_fraction))
         for o in self.observers:
             o.on_costmap(self.costmap)
         return heat

@@ -25,5 +25,7 @@ class NavConfig:
     max_fallbacks: int = 10
     fade_ratio: float = 0.6  # leave a goal whose fused score fell below threshold and this x its own (0: never)
     max_recoveries: int = 3  # per candidate, before falling back
+    anchor_fraction: float = 0.5  # view-relative goals: the anchor view's cells >= this x its hottest ...
+    anchor_margin_m: float = 1.0  # ... grown by this much are where the goal may be (CostMap.anchor)
     seed: int = 0
     max_wall_s: float | None = 900.0  # wall-clock guard on top of max_time_s (None: off); a hung run fails

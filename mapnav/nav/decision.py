@@ -11,6 +11,7 @@ import math
 from dataclasses import dataclass
 
 from mapnav.goals import Decision, GoalCandidate
+from mapnav.grounding import Grounder
 
 
 @dataclass(frozen=True)
@@ -41,3 +42,19 @@ def closer_look_done(seen: float, threshold: float, distance_to_goal_m: float, c
 
 def bearing(from_xy: tuple[float, float], to_xy: tuple[float, float]) -> float:
     return math.atan2(to_xy[1] - from_xy[1], to_xy[0] - from_xy[0])
+
+
+def view_relative_relation(grounder: Grounder, instruction: str) -> str | None:
+    """The instruction's relation if its meaning depends on the viewpoint (RelationInfo.view_relative):
+    left/right of, in front of, behind, nearest, farthest, along. What the grounder understood
+    decides; a grounder that understands nothing (Understanding relation None) falls back to the
+    task parser. None: not view-relative, or not understood."""
+    from mapnav.tasks.phrasings import parse
+    from mapnav.tasks.spec import RELATIONS
+
+    relation = grounder.understand(instruction).relation
+    if relation is None:
+        spec = parse(instruction)
+        relation = spec.relation if spec is not None else None
+    info = RELATIONS.get(relation) if relation is not None else None
+    return relation if info is not None and info.view_relative else None

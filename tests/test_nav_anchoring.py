@@ -1,0 +1,98 @@
+"""View-relative goals stay anchored to the view they were grounded in (one closed-loop test per family).
+
+The grounder here is the oracle re-evaluated from the robot's *current* pose at every view: exactly
+what re-grounding "left of the chair" or "4 m along the path" in each new view does. Without
+anchoring, "4 m down the walkway" runs ahead of the robot (it stopped 7.9 m off the region seen from
+the start); anchored, the robot ends in the region as seen from the start. (In these scenes the other
+families' regions move little as the robot drives; their tests hold the behaviour, the along test is
+the one that fails without anchoring.)
+"""
+
+from __future__ import annotations
+
+import pytest
+
+from mapnav.geometry import Pose2D
+from mapnav.grounding import Grounder
+from mapnav.nav.decision import view_relative_relation
+from mapnav.navigator import REACHED, NavConfig, Navigator
+from mapnav.sim.env import SimEnv
+from mapnav.sim.world import load_world
+from mapnav.tasks.oracle import OracleGrounder
+from mapnav.tasks.phrasings import parse
+from mapnav.tasks.regions import evaluate
+
+
+class CurrentViewOracle(OracleGrounder):
+    """The oracle's region for the spec as seen from wherever the robot is now (no anchoring of its own)."""
+
+    name = "current-view-oracle"
+
+    def __init__(self, world, env, spec, frame_source) -> None:
+        super().__init__(world, env.pose, frame_source, spec=spec)
+        self.env = env
+
+    def region_for(self, instruction: str):
+        return evaluate(self.spec, self.world, self.env.pose)
+
+
+def _run(world_name: str, start: tuple[float, float, float], instruction: str, max_time: float = 60.0):
+    spec = parse(instruction)
+    assert spec is not None, instruction
+    world = load_world(world_name, 0)
+    with SimEnv(world) as env:
+        env.reset(Pose2D(*start))
+        frames = {}
+
+        def latest():
+            return frames["f"]
+
+        grounder = CurrentViewOracle(world, env, spec, latest)
+        observe = env.observe
+
+        def observe_and_keep():
+            frames["f"] = observe()
+            return frames["f"]
+
+        env.observe = observe_and_keep
+        region = evaluate(spec, world, env.pose)  # as seen from the start: what the instruction meant
+        result = Navigator(env, grounder, NavConfig(max_time_s=max_time, seed=0)).run(instruction)
+    _, x, y, _ = result.trajectory[-1]
+    return result, region, (x, y)
+
+
+CASES = {  # family: (world, start, instruction)
+    "along": ("park", (0.0, 0.0, 0.0), "drive 4 metres down the walkway"),
+    "in_front_of/behind": ("sweepers", (1.5, 4.0, 0.0), "stop in front of the sweeper"),
+    "left_of/right_of": ("sweepers", (1.5, 4.0, 0.0), "the spot left of the chair"),
+    "nearest/farthest": ("sweepers", (1.5, 4.0, 0.0), "the closest sweeper to you"),
+}
+
+
+@pytest.mark.parametrize("family", list(CASES))
+def test_a_view_relative_goal_ends_in_the_region_seen_from_the_start(family: str) -> None:
+    world, start, instruction = CASES[family]
+    assert view_relative_relation(Grounder(), instruction) == parse(instruction).relation  # the parser's
+    result, region, (x, y) = _run(world, start, instruction)
+    assert result.outcome == REACHED, result.reason
+    assert any("is view-relative: the goal is anchored" in e for e in result.events)
+    assert region.distance_to(x, y) <= 0.1, (family, region.distance_to(x, y))
+
+
+def test_relations_that_do_not_depend_on_the_viewpoint_are_not_anchored() -> None:
+    for text in ("go to the chair", "hang around the shelving unit", "the space between both sweepers"):
+        assert parse(text) is not None and view_relative_relation(Grounder(), text) is None, text
+
+
+def test_what_the_grounder_understood_decides_before_the_parser() -> None:
+    from mapnav.grounding import Understanding
+
+    class Says(Grounder):
+        def __init__(self, relation):
+            self.relation = relation
+
+        def understand(self, instruction):
+            return Understanding(self.relation, ("chair",), 0.9)
+
+    assert view_relative_relation(Says("left_of"), "go to the chair") == "left_of"
+    assert view_relative_relation(Says("at"), "the spot left of the chair") is None

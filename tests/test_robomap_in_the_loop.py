@@ -50,3 +50,12 @@ def test_robomap_refuses_an_absent_target_after_looking_around() -> None:
     assert row["outcome"] == "refused" and row["success"], row["reason"]
     assert row["looked_around"] and row["path_length"] < 0.5
     assert row["confidence"] <= _threshold() - 0.2
+
+
+def test_robomap_falls_back_from_the_fenced_cone_to_the_reachable_one() -> None:
+    # measured: two candidates given up (the fenced-in cone and its surroundings), then the open cone
+    # reached inside its region after 30.8 s simulated
+    row = _row("fallback", "fenced_cones-at-cone-7p3-m5p95")
+    assert row["outcome"] == "reached" and row["success"], row["reason"]
+    assert row["fallbacks"] >= 1 and row["distance_to_region"] == 0.0
+    assert row["confidence"] >= _threshold() + 0.2  # 0.77 measured

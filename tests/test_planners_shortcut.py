@@ -35,14 +35,22 @@ def _wedge_map() -> GridCostmap:
 WEDGE_START, WEDGE_GOAL = (0.0, 0.1, 0.0), (2.925, -0.125, None)
 
 
+def _bounds(name: str) -> dict:
+    """Load-independent where the planner allows: RRT* on wall time found no path here in 0.3 s at load
+    60; 100 turns found the straight line (1.8 s at load 60: a loose watchdog). prmstar: wall time only."""
+    spec = PLANNERS[name]
+    if not spec.counts_iterations:
+        return {"time_budget_s": 0.3}
+    return {"iterations": 100, "time_budget_s": 30.0} if spec.anytime else {}
+
+
 @pytest.mark.parametrize("name", list(PLANNERS))
 def test_goal_in_plain_sight_gives_about_the_straight_line_for_every_planner(name: str) -> None:
     cm = _wedge_map()
     straight = math.dist(WEDGE_START[:2], WEDGE_GOAL[:2])
     assert segment_is_free(cm, WEDGE_START[:2], WEDGE_GOAL[:2])
     for seed in (0, 1):
-        r = plan(cm, WEDGE_START, WEDGE_GOAL, planner=name, seed=seed,
-                 time_budget_s=None if PLANNERS[name].iterations else 0.3)
+        r = plan(cm, WEDGE_START, WEDGE_GOAL, planner=name, seed=seed, **_bounds(name))
         assert r.success, r.reason
         assert r.length_m < 1.10 * straight, (seed, r.length_m, straight)
         assert r.cost < 1.10 * straight  # J = length in free cells: no excursion into unknown

@@ -6,6 +6,10 @@
 
 --seed-base counts from the start of the use's seed range (mapnav.tasks.seeds); worlds that would reach
 into another use's range are an error. --heldout is --use val.
+
+--backend ray renders one Ray task per shard (on a cluster at --address or RAY_ADDRESS, else on a Ray
+started here with --workers CPUs); this process alone writes the shards and the manifest, in order.
+Exit 1 when a shard's task failed after its retry (the others are written).
 """
 
 from __future__ import annotations
@@ -26,12 +30,18 @@ def register(app: typer.Typer) -> None:
         use: str = typer.Option(None, "--use", help="whose world seeds: train (default), val, benchmark, regression"),
         heldout: bool = typer.Option(False, "--heldout", help="the same as --use val (the benchmark's TEST set is "
                                      "made by `mapnav bench grounding`)"),
-        workers: int = typer.Option(2, min=1, help="worker processes"),
+        workers: int = typer.Option(2, min=1, help="worker processes; with --backend ray and no address, the "
+                                                    "CPUs of the Ray started here"),
+        backend: str = typer.Option("local", help="local (worker processes) | ray (one Ray task per shard)"),
+        address: str = typer.Option(None, help="Ray cluster HOST:PORT (default: RAY_ADDRESS, else a Ray started "
+                                               "here with --workers CPUs)"),
     ) -> None:
         """Make (image, instruction, heatmap label) shards; deterministic per seed, resumable."""
         from rich.console import Console
 
+        from mapnav.backends import TasksFailed, make_backend
         from mapnav.errors import MapnavError
+        from mapnav.fileio import ensure_dir
         from mapnav.robomap.datagen import PHRASINGS_OF_USE, DatagenConfig, generate
         from mapnav.tasks.seeds import seed_range
 
@@ -45,8 +55,15 @@ def register(app: typer.Typer) -> None:
             seed_base=seed_range(use).start + seed_base, use=use, phrasing_split=PHRASINGS_OF_USE[use],
             split="train" if use == "train" else "val",
         )
-        counts = generate(out_dir, cfg, workers=workers)
+        ensure_dir(out_dir)  # an unwritable OUT_DIR fails before a Ray starts
+        with make_backend(backend, workers, address) as engine:
+            counts = generate(out_dir, cfg, workers=workers, backend=engine)
         Console().print(
             f"datagen: {counts['shards']} shards ({counts['skipped']} already there), {counts['frames']} frames, "
             f"{counts['samples']} samples in {counts['seconds']} s -> {out_dir}"
         )
+        if counts["failed"]:
+            f = counts["failed"][0]
+            raise TasksFailed(f"{len(counts['failed'])} shard task(s) failed after a retry (first: shard "
+                              f"{f['shard']}: {f['error']}); the other shards are written: run the same command "
+                              "again to make the missing ones")

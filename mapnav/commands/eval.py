@@ -6,7 +6,9 @@ episode, written at once; a re-run skips finished ones when they ran with the sa
 episode content, exits 2 naming a row that did not, and --fresh starts over), summary.json (every
 grounder in episodes.jsonl), report.md, plots/, and with
 --record one .rrd per episode in rrd/. Exit 0 when the suite ran (whatever the success rate), 2 on
-bad input.
+bad input, 1 when an episode's task failed after its retry (--backend ray; the summary lists them).
+--backend ray runs one Ray task per episode (on a cluster at --address or RAY_ADDRESS, else on a Ray
+started here with --workers CPUs); this process alone writes the results.
 """
 
 from __future__ import annotations
@@ -36,14 +38,17 @@ def parse_grounders(text: str) -> list[str]:
 
 def run_eval(suite: str, grounder: str = "robomap", workers: int = 1, out: Path | None = None,
              record: bool = False, progress: bool = True, log=print, weights: Path | None = None,
-             fresh: bool = False) -> dict:
+             fresh: bool = False, backend: str = "local", address: str | None = None) -> dict:
     """The whole command as a function tests can call: returns the summary."""
-    from mapnav.episodes.evaluate import make_results_dir, run_suite
+    from mapnav.backends import BACKENDS, make_backend
+    from mapnav.episodes.evaluate import WORKER_DIED, make_results_dir, run_suite
     from mapnav.episodes.suite import load_suite
     from mapnav.errors import MapnavError
 
     if workers < 1:
         raise MapnavError(f"--workers must be at least 1, got {workers}")
+    if backend not in BACKENDS:
+        raise MapnavError(f"unknown backend {backend!r}; valid backends: {', '.join(BACKENDS)}")
     names = parse_grounders(grounder)
     if weights is not None and all(n == "oracle" for n in names):
         raise MapnavError("--weights is for the learned grounders (robomap, point), not the oracle")
@@ -58,8 +63,9 @@ def run_eval(suite: str, grounder: str = "robomap", workers: int = 1, out: Path 
             if n != "oracle":
                 make_grounder(n, threads=1, **({"weights": weights} if weights is not None else {}))
     make_results_dir(out)  # an unwritable --out fails before anything is printed
-    return run_suite(s, names, out, workers=workers, record=record, progress=progress, log=log, weights=weights,
-                     fresh=fresh)
+    with make_backend(backend, workers, address, WORKER_DIED) as engine:  # a bad --address fails here
+        return run_suite(s, names, out, workers=workers, record=record, progress=progress, log=log,
+                         weights=weights, fresh=fresh, backend=engine)
 
 
 def register(app: typer.Typer) -> None:
@@ -67,21 +73,26 @@ def register(app: typer.Typer) -> None:
     def eval_cmd(
         suite: str = typer.Argument(..., help="episode YAML file, or a shipped suite: smoke, standard, fallback"),
         grounder: str = typer.Option("robomap", help="robomap | point | oracle, or a comma list to compare"),
-        workers: int = typer.Option(1, help="worker processes (each its own simulator)"),
+        workers: int = typer.Option(1, help="worker processes (each its own simulator); with --backend ray and no address, the CPUs of the Ray started here"),
         out: Path = typer.Option(None, help="results directory (default runs/eval/<suite>); re-runs resume "
                                  "when the weights and episodes match, else exit 2"),
         fresh: bool = typer.Option(False, "--fresh", help="remove OUT's earlier results and start over"),
         record: bool = typer.Option(False, "--record", help="write one rerun .rrd per episode to OUT/rrd/"),
         weights: Path = typer.Option(None, "--weights", help="RoboMAP checkpoint for robomap/point (default: the shipped model)"),
         as_json: bool = typer.Option(False, "--json", help="print the summary as one JSON object on the last line"),
+        backend: str = typer.Option("local", help="local (worker processes) | ray (one Ray task per episode)"),
+        address: str = typer.Option(None, help="Ray cluster HOST:PORT (default: RAY_ADDRESS, else a Ray started "
+                                               "here with --workers CPUs)"),
     ) -> None:
-        """Run a suite of episodes; exit 0 when it ran, 2 on bad input."""
+        """Run a suite of episodes; exit 0 when it ran, 2 on bad input, 1 when episode tasks failed."""
+        from mapnav.episodes.evaluate import raise_if_failed
         from mapnav.episodes.report import comparison_table
 
         log = (lambda m: print(m, file=sys.stderr))
         summary = run_eval(suite, grounder, workers, out, record, progress=sys.stderr.isatty() or not as_json,
-                           log=log, weights=weights, fresh=fresh)
+                           log=log, weights=weights, fresh=fresh, backend=backend, address=address)
         if as_json:
             print(json.dumps(summary))
         else:
             print("\n".join(comparison_table(summary)))
+        raise_if_failed(summary)

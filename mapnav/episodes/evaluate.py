@@ -1,11 +1,13 @@
-"""Run a suite: episodes across worker processes, each result appended to DIR/episodes.jsonl at once.
+"""Run a suite: one task per episode on a backend (mapnav.backends: local worker processes or Ray), each
+result appended to DIR/episodes.jsonl at once by this process alone.
 
-Workers are spawned processes (each its own PyBullet client; torch limited to one thread when there
+Workers are separate processes (each its own PyBullet client; torch limited to one thread when there
 are several). Every row is written, flushed and fsynced as soon as its episode finishes, so an
 interrupted run loses nothing, and a re-run with the same DIR skips the (grounder, id) pairs already
 there when they were run with the same weights on the same episode content (mapnav.episodes.resume;
 anything else stops the run, and `fresh` starts over). summary.json covers every grounder in the
-results file. Results do not depend on the worker count: each episode's run depends only on the episode.
+results file. Results do not depend on the worker count or the backend: each episode's run depends only
+on the episode. On Ray the model weights and the text encoder's files travel through the object store.
 """
 
 from __future__ import annotations
@@ -17,8 +19,8 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
+from mapnav.backends import LocalBackend, SharedFiles, TaskFailed, TasksFailed
 from mapnav.episodes.suite import Episode, Suite
-from mapnav.errors import MapnavError
 from mapnav.fileio import ensure_dir, write_text_atomic
 
 RESULTS_FILE = "episodes.jsonl"
@@ -37,10 +39,13 @@ class _Task:
 
 
 _WORKER: dict = {}  # per worker process: grounder cache and torch thread count (set by _init_worker)
+WEIGHTS_FILES = "weights"  # names of the shared file sets a learned grounder reads
+TEXT_FILES = "text"
+WORKER_DIED = ("an eval worker process died (killed or out of memory); the finished episodes are kept: "
+               "run the same command again to resume")
 
 
 def _init_worker(threads: int, learned: bool) -> None:
-    signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent handles Ctrl-C and terminates the pool
     if learned:  # torch costs seconds to import: only workers that run a learned grounder pay for it
         import torch
 
@@ -48,12 +53,41 @@ def _init_worker(threads: int, learned: bool) -> None:
     _WORKER.update(cache={}, threads=threads)
 
 
-def _run_task(task: _Task) -> dict:
+def _run_task(task: _Task, files: dict[str, Path]) -> dict:
+    """One episode; `files` holds the folders of the shared weights and text encoder (see model_files)."""
     from mapnav.episodes.runner import run_episode
 
+    weights = task.weights
+    if weights is not None and WEIGHTS_FILES in files:
+        weights = files[WEIGHTS_FILES] / weights.name
     return run_episode(task.episode, task.grounder, task.time_limit_s, cache=_WORKER.setdefault("cache", {}),
                        threads=_WORKER.get("threads", 2), record_path=task.record_path, plot_path=task.plot_path,
-                       weights=task.weights)
+                       weights=weights, text_model_dir=files.get(TEXT_FILES))
+
+
+def model_files(grounders: list[str], weights: Path | None) -> SharedFiles:
+    """The files a learned grounder reads: the checkpoint (its .safetensors, .json and the pins beside
+    them) and the text encoder's model folder; nothing for the oracle alone."""
+    learned = [g for g in grounders if g != "oracle"]
+    if not learned:
+        return {}
+    from mapnav.robomap.model import PINS_FILE, config_path_for
+    from mapnav.robomap.text import default_model_dir, model_file_names
+
+    w = _resolved_weights(learned[0], weights)
+    names = [w.name, config_path_for(w).name] + ([PINS_FILE] if (w.parent / PINS_FILE).is_file() else [])
+    return {WEIGHTS_FILES: (w.parent, names), TEXT_FILES: (default_model_dir(), model_file_names())}
+
+
+def _resolved_weights(grounder: str, weights: Path | None) -> Path | None:
+    """The checkpoint a learned grounder loads (the shipped one unless --weights); None for the oracle."""
+    if grounder == "oracle":
+        return None
+    if weights is not None:
+        return Path(weights)
+    from mapnav.robomap.grounder import SHIPPED_WEIGHTS
+
+    return SHIPPED_WEIGHTS
 
 
 def read_results(path: Path) -> list[dict]:
@@ -79,20 +113,18 @@ def make_results_dir(path: Path) -> None:
     ensure_dir(path, "results directory")
 
 
-class WorkerDied(MapnavError):
-    """A worker process ended without finishing its episode: one line on stderr, exit 1 (not bad input)."""
-
-    exit_code = 1
-
-
 class _Terminated(Exception):
     """SIGTERM arrived: stop the workers like Ctrl-C does."""
 
 
 def run_suite(suite: Suite, grounders: list[str], out: Path, workers: int = 1, record: bool = False,
-              progress: bool = True, log=print, weights: Path | None = None, fresh: bool = False) -> dict:
+              progress: bool = True, log=print, weights: Path | None = None, fresh: bool = False,
+              backend=None) -> dict:
     """Run every (grounder, episode) not yet in out/episodes.jsonl (with these weights and this episode
-    content; `fresh` first removes what an earlier run wrote); write summary, report, plots."""
+    content; `fresh` first removes what an earlier run wrote); write summary, report, plots.
+
+    backend: a mapnav.backends backend (default: local, `workers` processes). Episodes whose task failed
+    after its retry (Ray) are listed in the summary's "task_failures" and not written: a re-run retries them."""
     from mapnav.episodes.plots import plot_success_by_relation
     from mapnav.episodes.report import summarise, write_report
     from mapnav.episodes.resume import episode_sha256, finished_keys, weights_sha256
@@ -108,8 +140,9 @@ def run_suite(suite: Suite, grounders: list[str], out: Path, workers: int = 1, r
     # A torn last line from a killed run would corrupt the next append: rewrite the good rows first.
     if results.is_file() and len(done_rows) != len(results.read_text(encoding="utf-8").splitlines()):
         write_text_atomic(results, "".join(json.dumps(r, sort_keys=True) + "\n" for r in done_rows))
-    log(f"eval: {len(suite.episodes)} episode(s) from {suite.path} with {', '.join(grounders)}; {workers} worker(s); "
-        f"results in {out}")
+    backend = backend if backend is not None else LocalBackend(workers, WORKER_DIED)
+    log(f"eval: {len(suite.episodes)} episode(s) from {suite.path} with {', '.join(grounders)}; "
+        f"{backend.describe()}; results in {out}")
 
     def fingerprinted(row: dict) -> dict:
         return {**row, "weights_sha256": weights_by_grounder[row["grounder"]],
@@ -122,7 +155,8 @@ def run_suite(suite: Suite, grounders: list[str], out: Path, workers: int = 1, r
             rec = out / "rrd" / g / f"{ep.id}.rrd" if record else None
             if rec is not None:
                 make_results_dir(rec.parent)
-            tasks.append(_Task(ep, g, suite.time_limit(ep), rec, out / "plots" / g / f"{ep.id}.png", weights))
+            tasks.append(_Task(ep, g, suite.time_limit(ep), rec, out / "plots" / g / f"{ep.id}.png",
+                               _resolved_weights(g, weights)))
     skipped = len(grounders) * len(suite.episodes) - len(tasks)
     if skipped:
         log(f"eval: {skipped} episode(s) already in {results}, {len(tasks)} to run")
@@ -133,9 +167,11 @@ def run_suite(suite: Suite, grounders: list[str], out: Path, workers: int = 1, r
         raise _Terminated()
 
     signal.signal(signal.SIGTERM, on_term)
+    failed: list[dict] = []
     try:
         with results.open("a", encoding="utf-8") as fh:
-            _run_tasks(tasks, workers, lambda row: _append(fh, fingerprinted(row)), progress, suite.name)
+            _run_tasks(tasks, backend, lambda row: _append(fh, fingerprinted(row)), progress, suite.name, weights,
+                       failed.append)
     except _Terminated:
         raise KeyboardInterrupt from None
     finally:
@@ -143,7 +179,9 @@ def run_suite(suite: Suite, grounders: list[str], out: Path, workers: int = 1, r
     wall = time.perf_counter() - t0
     rows = read_results(results)  # every grounder in the file (all checked against this suite above)
     summary = summarise(rows, suite.name, wall_s=wall if tasks else None, workers=workers)
-    summary["ran"] = len(tasks)
+    summary["ran"] = len(tasks) - len(failed)
+    summary["backend"] = backend.name
+    summary["task_failures"] = failed
     summary["weights_sha256"] = {r["grounder"]: r["weights_sha256"] for r in rows}
     write_text_atomic(out / SUMMARY_FILE, json.dumps(summary, indent=2) + "\n")
     write_report(out / REPORT_FILE, summary)
@@ -163,7 +201,10 @@ def clear_results(out: Path) -> None:
             shutil.rmtree(out / name)
 
 
-def _run_tasks(tasks: list[_Task], workers: int, emit, progress: bool, label: str) -> None:
+def _run_tasks(tasks: list[_Task], backend, emit, progress: bool, label: str, weights: Path | None,
+               on_failed) -> None:
+    from contextlib import closing
+
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, \
         TimeRemainingColumn
 
@@ -172,52 +213,28 @@ def _run_tasks(tasks: list[_Task], workers: int, emit, progress: bool, label: st
                    disable=not progress, transient=False)
     with bar:
         job = bar.add_task("", total=len(tasks))
-
-        def finished(row: dict) -> None:
-            emit(row)
-            mark = "ok" if row["success"] else "FAIL"
-            bar.update(job, advance=1, description=f"{row['grounder']}/{row['id']} {mark}")
-
         if not tasks:
             return
-        if workers <= 1:
-            _init_threads_in_process()
-            for t in tasks:
-                finished(_run_task(t))
-            return
-        import multiprocessing as mp
-        from concurrent.futures import ProcessPoolExecutor, as_completed
-        from concurrent.futures.process import BrokenProcessPool
-
-        # concurrent.futures, not multiprocessing.Pool: a worker that dies (killed, out of memory) breaks
-        # the executor and is reported, where Pool would wait forever for the lost task.
-        ex = ProcessPoolExecutor(max_workers=min(workers, len(tasks)), mp_context=mp.get_context("spawn"),
-                                 initializer=_init_worker,
-                                 initargs=(1, any(t.grounder != "oracle" for t in tasks)))
-        try:
-            for fut in as_completed([ex.submit(_run_task, t) for t in tasks]):
-                finished(fut.result())
-        except BrokenProcessPool:
-            _stop_executor(ex)
-            raise WorkerDied("an eval worker process died (killed or out of memory); the finished episodes "
-                             "are kept: run the same command again to resume") from None
-        except BaseException:
-            _stop_executor(ex)
-            raise
-        ex.shutdown(wait=True)
+        learned = any(t.grounder != "oracle" for t in tasks)
+        results = backend.map(_run_task, tasks, shared=model_files([t.grounder for t in tasks], weights),
+                              worker_init=(_init_worker, (1, learned)))
+        with closing(results):
+            for i, row in results:
+                t = tasks[i]
+                if isinstance(row, TaskFailed):
+                    on_failed({"grounder": t.grounder, "id": t.episode.id, "error": row.error})
+                    bar.update(job, advance=1, description=f"{t.grounder}/{t.episode.id} TASK FAILED")
+                    continue
+                emit(row)
+                mark = "ok" if row["success"] else "FAIL"
+                bar.update(job, advance=1, description=f"{row['grounder']}/{row['id']} {mark}")
 
 
-def _stop_executor(ex) -> None:
-    """Cancel what has not started and end the workers now (Ctrl-C must not wait for running episodes)."""
-    procs = list((getattr(ex, "_processes", None) or {}).values())
-    ex.shutdown(wait=False, cancel_futures=True)
-    for proc in procs:
-        if proc.is_alive():
-            proc.terminate()
-    for proc in procs:
-        proc.join(timeout=5)
-
-
-def _init_threads_in_process() -> None:
-    _WORKER.setdefault("cache", {})
-    _WORKER.setdefault("threads", 2)
+def raise_if_failed(summary: dict) -> None:
+    """Exit 1 naming the episodes whose task failed after its retry (the rest are written)."""
+    failed = summary.get("task_failures") or []
+    if failed:
+        first = failed[0]
+        raise TasksFailed(f"{len(failed)} episode task(s) failed after a retry (first: {first['grounder']}/"
+                          f"{first['id']}: {first['error']}); the others are written: run the same command "
+                          "again to retry them")

@@ -94,7 +94,11 @@ def comparison_table(summary: dict) -> list[str]:
 def write_report(path: Path, summary: dict) -> Path:
     lines = [f"# Evaluation: {summary['suite']}", ""]
     if "wall_s" in summary:
-        lines += [f"Wall time {summary['wall_s']:.1f} s with {summary.get('workers', '?')} worker(s).", ""]
+        lines += [f"Wall time {summary['wall_s']:.1f} s with {summary.get('workers', '?')} worker(s)"
+                  f" ({summary.get('backend', 'local')} backend).", ""]
+    if summary.get("task_failures"):
+        lines += ["Not run (the task failed after a retry; a re-run retries it): " + "; ".join(
+            f"{f['grounder']}/{f['id']}: {f['error']}" for f in summary["task_failures"]), ""]
     lines += ["## Grounders", ""] + comparison_table(summary) + [""]
     for g, s in summary["grounders"].items():
         ref = s["overall"]["refusal"]

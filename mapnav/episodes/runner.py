@@ -60,22 +60,28 @@ def _grounding_hit(peak_uv, region, frame, heat_shape) -> bool | None:
 
 
 def make_episode_grounder(name: str, episode: Episode, world, env, cache: dict[str, Any], threads: int,
-                          weights: Path | None = None):
+                          weights: Path | None = None, text_model_dir: Path | None = None):
     """The grounder for one episode: the oracle is built per episode (it knows the goal spec);
-    learned grounders are built once per process and reused (they hold no per-episode state)."""
+    learned grounders are built once per process and reused (they hold no per-episode state).
+    text_model_dir: the text encoder's model folder (None: the installed one)."""
     from mapnav.grounding import make_grounder
 
     if name == "oracle":
         return make_grounder("oracle", world=world, start=env.pose, frame_source=env.observe, spec=episode.spec)
     key = f"{name}:{weights}" if weights is not None else name
     if key not in cache:
-        cache[key] = make_grounder(name, threads=threads, **({"weights": weights} if weights is not None else {}))
+        kwargs: dict[str, Any] = {"weights": weights} if weights is not None else {}
+        if text_model_dir is not None:
+            from mapnav.robomap.text import TextEncoder
+
+            kwargs["text_encoder"] = TextEncoder(model_dir=text_model_dir)
+        cache[key] = make_grounder(name, threads=threads, **kwargs)
     return cache[key]
 
 
 def run_episode(episode: Episode, grounder: str, time_limit_s: float, *, cache: dict[str, Any] | None = None,
                 threads: int = 2, record_path: Path | None = None, plot_path: Path | None = None,
-                world_kind_of=None, weights: Path | None = None) -> dict:
+                world_kind_of=None, weights: Path | None = None, text_model_dir: Path | None = None) -> dict:
     """Run `episode` with the named grounder; returns the JSON-ready results row."""
     from mapnav.episodes.truemap import region_field
     from mapnav.nav.config import NavConfig
@@ -93,7 +99,7 @@ def run_episode(episode: Episode, grounder: str, time_limit_s: float, *, cache: 
         start = env.pose
         region = evaluate(spec, world, start)
         start_frame = env.observe()
-        g = make_episode_grounder(grounder, episode, world, env, cache, threads, weights)
+        g = make_episode_grounder(grounder, episode, world, env, cache, threads, weights, text_model_dir)
         capture = EvalCapture()
         observers: list[NavObserver] = [capture]
         if record_path is not None:

@@ -303,7 +303,8 @@ def world_samples(generator: str, seed: int, cfg: DatagenConfig):
     return views["rgb"], samples
 
 
-def _shard_job(args):
+def _shard_job(args, files=None):
+    """One shard's worlds rendered (a backend task; `files` unused: datagen reads no shared files)."""
     shard_index, jobs, cfg = args
     from mapnav.robomap.dataset import Sample
 
@@ -316,12 +317,18 @@ def _shard_job(args):
     return shard_index, {k: np.concatenate([v[k] for v in parts]) for k in parts[0]}, samples
 
 
-def generate(out_dir: str | Path, cfg: DatagenConfig, workers: int = 2, progress: bool = True) -> dict:
-    """Write shards of `cfg` into out_dir (resumable). Returns counts."""
-    import multiprocessing as mp
+def generate(out_dir: str | Path, cfg: DatagenConfig, workers: int = 2, progress: bool = True,
+             backend=None) -> dict:
+    """Write shards of `cfg` into out_dir (resumable). Returns counts (with "failed": shards whose task
+    failed after its retry on Ray, not written, so a rerun makes them).
+
+    backend: a mapnav.backends backend (default: local, `workers` processes); shards are written here, in
+    order, whichever backend renders them."""
+    from contextlib import closing
 
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
+    from mapnav.backends import LocalBackend, TaskFailed
     from mapnav.robomap.dataset import MANIFEST, write_shard
 
     from mapnav.tasks.seeds import check_seed_range
@@ -342,25 +349,27 @@ def generate(out_dir: str | Path, cfg: DatagenConfig, workers: int = 2, progress
     first = 0 if cfg.split == "train" else VAL_SHARD_BASE  # val shards may share a directory with train
     shards = [(first + k, worlds[i:i + per], cfg) for k, i in enumerate(range(0, len(worlds), per))]
     todo = [s for s in shards if f"shard_{s[0]:05d}.npz" not in done]
-    counts = {"shards": len(shards), "skipped": len(shards) - len(todo), "frames": 0, "samples": 0}
+    counts = {"shards": len(shards), "skipped": len(shards) - len(todo), "frames": 0, "samples": 0, "failed": []}
     t0 = time.time()
     columns = [TextColumn("datagen"), BarColumn(), MofNCompleteColumn(), TextColumn("shards"),
                TimeElapsedColumn(), TextColumn("ETA"), TimeRemainingColumn()]
+    backend = backend if backend is not None else LocalBackend(
+        workers, "a datagen worker process died (killed or out of memory); the written shards are kept: "
+                 "run the same command again to resume")
     with Progress(*columns, disable=not progress) as bar:
         task = bar.add_task("datagen", total=len(shards), completed=counts["skipped"])
-        ctx = mp.get_context("spawn")
-        pool = ctx.Pool(workers) if workers > 1 else None
-        try:
-            it = pool.imap(_shard_job, todo) if pool else map(_shard_job, todo)
-            for shard_index, views, samples in it:
+        with closing(backend.map(_shard_job, todo, ordered=True)) as results:
+            for i, res in results:
+                if isinstance(res, TaskFailed):
+                    counts["failed"].append({"shard": todo[i][0], "error": res.error})
+                    bar.advance(task)
+                    continue
+                shard_index, views, samples = res
                 if samples:
                     rgb = views.pop("rgb")
                     write_shard(out, shard_index, rgb, samples, split=cfg.split, views=views)
                 counts["frames"] += len(views.get("depth", ()))
                 counts["samples"] += len(samples)
                 bar.advance(task)
-        finally:
-            if pool:
-                pool.terminate()
     counts["seconds"] = round(time.time() - t0, 1)
     return counts

@@ -35,6 +35,11 @@ MINILM_FILES_SHA256 = {
 }
 
 
+def model_file_names() -> list[str]:
+    """The files of the model folder the encoder reads (and checks), relative to it."""
+    return [WEIGHTS_FILE, *MINILM_FILES_SHA256]
+
+
 def sha256_file(path: Path, chunk: int = 1 << 20) -> str:
     h = hashlib.sha256()
     with open(path, "rb") as f:

@@ -27,7 +27,7 @@ from typing import Any, Callable, Iterator, Sequence
 from mapnav.errors import MapnavError
 
 BACKENDS = ("local", "ray")
-RAY_INSTALL_HINT = "pip install 'mapnav[ray]'"
+RAY_INSTALL_HINT = "pip install 'mapnav[ray]' (in a checkout: pip install -e '.[ray]')"
 RAY_RETRIES = 1  # a failed Ray task runs once more before it is reported
 RAY_CONNECT_TIMEOUT_S = 5.0
 RAY_OBJECT_STORE_BYTES = 1 << 30  # a Ray started in-process: room for a run's shared files and results
@@ -178,8 +178,10 @@ class RayBackend:
             _check_reachable(address)
         kwargs: dict[str, Any] = dict(address=address, log_to_driver=False, logging_level=logging.WARNING)
         if not address:
+            # worker_niceness 0: Ray's default runs task workers 15 nice levels below the driver, which on a
+            # busy machine made every episode 1.3x slower than in a local worker process.
             kwargs.update(address="local", num_cpus=num_cpus, object_store_memory=RAY_OBJECT_STORE_BYTES,
-                          include_dashboard=False)
+                          include_dashboard=False, _system_config={"worker_niceness": 0})
         try:
             ray.init(**kwargs)
         except Exception as exc:  # Ray raises plain Exception too (a node that timed out starting)

@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import hashlib
 import json
-import logging
 import os
 import signal
 import subprocess
@@ -18,7 +17,6 @@ from contextlib import closing
 from dataclasses import replace
 from pathlib import Path
 
-import numpy as np
 import pytest
 import ray
 
@@ -37,10 +35,9 @@ def cluster():
     """A local Ray with 2 CPUs for the whole module; its address lets a CLI subprocess join it."""
     # The helpers below travel to the workers by value: the workers cannot import this test module.
     ray.cloudpickle.register_pickle_by_value(sys.modules[__name__])
-    ray.init(address="local", num_cpus=CPUS, include_dashboard=False, log_to_driver=False,
-             logging_level=logging.WARNING, object_store_memory=1 << 29)
+    backend = RayBackend(num_cpus=CPUS)  # a Ray started in this process, as the CLI starts one
     yield ray.get_runtime_context().gcs_address
-    ray.shutdown()
+    backend.close()
     ray.cloudpickle.unregister_pickle_by_value(sys.modules[__name__])
 
 
@@ -80,17 +77,9 @@ def test_eval_on_ray_gives_the_local_rows(cluster, tmp_path: Path):
 
 
 def _shard_digests(out: Path) -> dict[str, str]:
-    """shard file -> sha256 over its arrays (names, dtypes, shapes, bytes)."""
-    digests = {}
-    for p in sorted(out.glob("shard_*.npz")):
-        h = hashlib.sha256()
-        with np.load(p) as z:
-            for k in sorted(z.files):
-                a = z[k]
-                h.update(f"{k}{a.dtype}{a.shape}".encode())
-                h.update(np.ascontiguousarray(a).tobytes())
-        digests[p.name] = h.hexdigest()
-    return digests
+    """file -> sha256 of its bytes, for the shards and the manifest (numpy writes fixed zip timestamps)."""
+    return {p.name: hashlib.sha256(p.read_bytes()).hexdigest() for p in sorted(out.iterdir())
+            if p.name.startswith("shard_") or p.name == "manifest.json"}
 
 
 def test_datagen_on_ray_writes_the_local_shards(cluster, tmp_path: Path):
@@ -100,8 +89,7 @@ def test_datagen_on_ray_writes_the_local_shards(cluster, tmp_path: Path):
     assert on_ray["failed"] == [] and on_ray["shards"] == local["shards"] == 4
     assert (on_ray["frames"], on_ray["samples"]) == (local["frames"], local["samples"]) and local["samples"] > 0
     a, b = _shard_digests(tmp_path / "local"), _shard_digests(tmp_path / "ray")
-    assert a == b and len(a) == 4
-    assert (tmp_path / "local" / "manifest.json").read_text() == (tmp_path / "ray" / "manifest.json").read_text()
+    assert a == b and len(a) == 5  # four shards and the manifest, byte for byte
 
 
 def _raylets() -> set[int]:
@@ -145,6 +133,15 @@ def _attempt(marker: Path, mode: str, value: int) -> int:
 def _task(item, files):
     marker, mode, value = item
     return _attempt(Path(marker), mode, value)
+
+
+def _niceness(item, files):
+    return os.nice(0)
+
+
+def test_ray_workers_run_at_the_drivers_priority(cluster):
+    """Ray's default would run them 15 nice levels lower: slower than local workers on a busy machine."""
+    assert dict(RayBackend().map(_niceness, [0, 1])) == {0: os.nice(0), 1: os.nice(0)}
 
 
 def test_a_failing_task_is_retried_once_then_reported(cluster, tmp_path: Path):

@@ -183,7 +183,14 @@ class RayBackend:
             kwargs.update(address="local", num_cpus=num_cpus, object_store_memory=RAY_OBJECT_STORE_BYTES,
                           include_dashboard=False, _system_config={"worker_niceness": 0})
         try:
-            ray.init(**kwargs)
+            try:
+                ray.init(**kwargs)
+            except Exception:
+                if address:
+                    raise
+                # Ray gives its raylet 30 s to register: on an overloaded machine a second start succeeds.
+                ray.shutdown()
+                ray.init(**kwargs)
         except Exception as exc:  # Ray raises plain Exception too (a node that timed out starting)
             where = f"at {address}" if address else "in this process"
             first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
@@ -246,7 +253,7 @@ class RayBackend:
                         yield emitted, ready.pop(emitted)
                         emitted += 1
         except BaseException:  # Ctrl-C, SIGTERM, an error in the caller (GeneratorExit): stop the rest
-            for ref in pending:
+            for ref in reversed(list(pending)):  # the queued ones first, so none starts on a freed CPU
                 try:
                     ray.cancel(ref, force=True)
                 except Exception:  # a Ray already going down (Ctrl-C reaches its processes too)

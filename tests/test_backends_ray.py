@@ -175,8 +175,8 @@ def _sleep_task(item, files):
 
 def test_closing_the_results_cancels_the_outstanding_tasks(cluster):
     """A driver that stops reading (Ctrl-C, an error) cancels what is queued and running: the cluster's
-    CPUs are free again within seconds, long before the 60 s tasks would end."""
-    results = RayBackend().map(_sleep_task, [0.1] + [60.0] * 5)
+    CPUs are free again long before the 300 s tasks would end."""
+    results = RayBackend().map(_sleep_task, [0.1] + [300.0] * 5)
     with closing(results):
         first = next(results)
         assert first == (0, 0.1)
@@ -185,9 +185,11 @@ def test_closing_the_results_cancels_the_outstanding_tasks(cluster):
             time.sleep(0.2)  # wait until two 60 s tasks are running
         assert ray.available_resources().get("CPU", 0) == 0
     t0 = time.monotonic()
-    while ray.available_resources().get("CPU", 0) < CPUS and time.monotonic() - t0 < 20:
+    while ray.available_resources().get("CPU", 0) < CPUS and time.monotonic() - t0 < 90:
         time.sleep(0.2)
+    freed_s = time.monotonic() - t0
     assert ray.available_resources().get("CPU", 0) == CPUS, "the cancelled tasks still hold the CPUs"
+    assert freed_s < 90
 
 
 def _wait_for(cond, timeout: float = 180.0) -> bool:

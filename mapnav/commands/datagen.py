@@ -41,7 +41,6 @@ def register(app: typer.Typer) -> None:
 
         from mapnav.backends import TasksFailed, make_backend
         from mapnav.errors import MapnavError
-        from mapnav.fileio import ensure_dir
         from mapnav.robomap.datagen import PHRASINGS_OF_USE, DatagenConfig, generate
         from mapnav.tasks.seeds import seed_range
 
@@ -55,7 +54,6 @@ def register(app: typer.Typer) -> None:
             seed_base=seed_range(use).start + seed_base, use=use, phrasing_split=PHRASINGS_OF_USE[use],
             split="train" if use == "train" else "val",
         )
-        ensure_dir(out_dir)  # an unwritable OUT_DIR fails before a Ray starts
         with make_backend(backend, workers, address) as engine:
             counts = generate(out_dir, cfg, workers=workers, backend=engine)
         Console().print(

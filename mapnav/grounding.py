@@ -28,13 +28,31 @@ class Understanding:
     confidence: float  # 0..1
 
     def describe(self) -> str:
-        """e.g. "in_front_of(chair) 0.93", or "unknown"."""
+        """e.g. "in_front_of(chair) 0.93", "absent 0.97" (nothing in its slots), or "unknown"."""
         if self.relation is None:
             return "unknown"
-        return f"{self.relation}({', '.join(self.objects)}) {self.confidence:.2f}"
+        args = f"({', '.join(self.objects)})" if self.objects else ""
+        return f"{self.relation}{args} {self.confidence:.2f}"
+
+    def to_dict(self) -> dict:
+        """JSON-ready: {"relation", "objects", "confidence"} (goto --json, eval rows)."""
+        return {"relation": self.relation, "objects": list(self.objects), "confidence": self.confidence}
 
 
 UNKNOWN = Understanding(None, (), 0.0)
+
+
+def understanding_of(spec, confidence: float = 1.0) -> Understanding:
+    """The understanding a goal spec stands for: its relation (or "absent" when it names something no
+    world has) and the category of each slot ("path" for along, "room" for the whole room)."""
+    from mapnav.tasks.spec import ANY_PATH, ROOM, category_of
+
+    if spec.names_absent():
+        return Understanding("absent", (), confidence)
+    if spec.relation == "along":
+        return Understanding("along", (ANY_PATH,), confidence)
+    objects = tuple(ROOM if n == ROOM else (category_of(n) or n) for n in spec.objects)
+    return Understanding(spec.relation, objects, confidence)
 
 
 @dataclass(frozen=True)

@@ -42,6 +42,11 @@ def test_smoke_suite_end_to_end_and_same_rows_with_two_workers(tmp_path: Path):
         assert (tmp_path / "w1" / f).is_file(), f
     report = (tmp_path / "w1" / "report.md").read_text()
     assert "| between |" in report and "| indoor |" in report
+    # what the grounder understood: in every row, and understanding accuracy per relation in the report
+    assert between["understood"] == {"relation": "between", "objects": ["sweeper", "sweeper"], "confidence": 1.0}
+    assert all(r["understood_right"] for r in rows.values()) and o["understood"] == 1.0
+    assert summary["grounders"]["oracle"]["by_relation"]["between"]["understood"] == 1.0
+    assert "understood %" in report
     # Same rows (minus wall-clock fields) with two worker processes.
     two = _eval(tmp_path / "w2", "--workers", "2")
     assert two.returncode == 0, two.stderr

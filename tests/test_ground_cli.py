@@ -70,6 +70,10 @@ def test_ground_writes_the_overlay_and_prints_the_peaks(tmp_path, capsys, view_p
     assert doc["threshold"] == 0.4 and doc["threshold_source"] == "checkpoint train config"
     assert doc["refuse"] == (doc["confidence"] < 0.4) and doc["confidence"] == confs[0]
     assert re.search(r"^refuse: (yes|no) \(best peak", stdout, re.M)
+    # what the text side understood, printed and in --json
+    said = re.search(r"^understood: (.+) ([0-9.]+)$", stdout, re.M)
+    assert said and said.group(1) == "between(sweeper, sweeper)", stdout
+    assert doc["understood"]["relation"] == "between" and doc["understood"]["objects"] == ["sweeper", "sweeper"]
     # The printed peak is the heatmap's argmax, as the library grounder computes it.
     from mapnav.robomap.grounder import RobomapGrounder
 

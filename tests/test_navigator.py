@@ -177,11 +177,25 @@ def test_goal_refinement_does_not_swing_round_the_object():
     assert all(m < 0.6 for m in moves), result.events
 
 
-def test_goto_cli_json_and_exit_codes():
+def test_goto_cli_json_and_exit_codes(tmp_path):
+    from rerun.chunk import RrdReader
+
+    from mapnav import replay
+
+    rrd = tmp_path / "goto.rrd"
     ok = subprocess.run([sys.executable, "-m", "mapnav.cli", "goto", "free space between the sweepers",
-                         "--grounder", "oracle", "--json", "--max-time", "60"], capture_output=True, text=True)
+                         "--grounder", "oracle", "--json", "--max-time", "60", "--record", str(rrd)],
+                        capture_output=True, text=True)
     assert ok.returncode == 0, ok.stderr[-2000:]
     out = json.loads(ok.stdout.strip().splitlines()[-1])
+    # what it understood: printed before driving, in --json and in the recording
+    assert out["understood"] == {"relation": "between", "objects": ["sweeper", "sweeper"], "confidence": 1.0}
+    lines = ok.stderr.splitlines()
+    said = [i for i, line in enumerate(lines) if line == "understood: between(sweeper, sweeper) 1.00"]
+    assert said and not any("planned" in line for line in lines[: said[0]]), lines[:10]
+    summary = [str(v) for c in RrdReader(str(rrd)).stream().to_chunks() if c.entity_path.lstrip("/") == replay.SUMMARY
+               for row in c.to_record_batch().column("TextDocument:text").to_pylist() for v in (row or [])]
+    assert any("**understood:** between(sweeper, sweeper) 1.00" in t for t in summary), summary
     for key in ("outcome", "reason", "grounder", "confidence", "goal_xy", "fallbacks", "path_length",
                 "distance_to_region", "collisions", "decision_ms", "wall_s", "trajectory_sha256"):
         assert key in out, key
@@ -192,7 +206,8 @@ def test_goto_cli_json_and_exit_codes():
     refused = subprocess.run([sys.executable, "-m", "mapnav.cli", "goto", "go to the grand piano",
                               "--grounder", "oracle", "--json"], capture_output=True, text=True)
     assert refused.returncode == 3, refused.stderr[-2000:]
-    assert json.loads(refused.stdout.strip().splitlines()[-1])["outcome"] == "refused"
+    doc = json.loads(refused.stdout.strip().splitlines()[-1])
+    assert doc["outcome"] == "refused" and doc["understood"]["relation"] == "absent"
 
 
 @pytest.mark.parametrize("args, needle", [

@@ -225,9 +225,14 @@ def test_bench_cli_prints_tables_and_json_last(tmp_path, tiny_data, capsys):
     meta = {"train": {"loss": "bce", "refuse_threshold": 0.45}}
     w = _save_tiny(tmp_path / "runs" / "one" / "final.safetensors", meta)
     main(["bench", "grounding", "--data", str(tiny_data), "--weights", str(w), "--ablation", str(tmp_path / "runs"),
-          "--json", "--repeats", "2"])
+          "--json", "--repeats", "2", "--text-samples", "300"])
     out = capsys.readouterr().out
     doc = json.loads(out.strip().splitlines()[-1])
+    # text-only understanding on TEST-worded sentences, per relation
+    assert "Text-only understanding on 300 TEST-worded sentences" in out
+    u = doc["understanding"]
+    assert u["samples"] == 300 and 0.9 <= u["relation"] <= 1.0 and 0.9 <= u["referent"] <= 1.0
+    assert set(u["per_relation"]) >= {"behind", "in_front_of", "absent"}
     assert doc["metrics"]["samples"] == 7 and doc["metrics"]["threshold"] == 0.45
     assert doc["metrics"]["threshold_source"] == "checkpoint train config" and "threshold 0.45" in out
     assert doc["timing"]["render_ms"] > 0 and [r["run"] for r in doc["ablation"]] == ["one"]

@@ -176,3 +176,15 @@ def test_rephrase_keeps_the_spec_words():
             assert "{" not in text and split_of(text) not in ("val", "test"), text
             if s.relation == "along" and s.distance is not None:
                 assert "3" in text
+
+
+def test_canonical_wording_is_a_train_phrasing_of_the_spec():
+    from mapnav.tasks.phrasings import canonical_wording
+
+    for s in [spec("at", "chair"), spec("between", "sweeper", "sweeper"), spec("between", "chair", "table"),
+              spec("behind", "trash_can"), spec("along", "path", distance=2.5), spec("along", "path"),
+              spec("free_space_in", "rug"), spec("free_space_in", "room"), spec("farthest", "cone"),
+              spec("along", "path", distance=1.0)]:
+        text = canonical_wording(s)
+        assert parse(text) == s and split_of(text) == "train", (s, text)
+    assert canonical_wording(spec("behind", "trash_can")) == canonical_wording(spec("behind", "trash_can"))

@@ -183,6 +183,18 @@ def _timing_table(tm: dict):
     return t
 
 
+def _understanding_table(m: dict, title: str):
+    from rich.table import Table
+
+    t = Table(title=title)
+    for c in ("relation", "n", "relation %", "referent %"):
+        t.add_column(c, justify="left" if c == "relation" else "right")
+    for rel, v in m["per_relation"].items():
+        t.add_row(rel, str(v["samples"]), _pct(v["relation"]), _pct(v["referent"]))
+    t.add_row("overall", str(m["samples"]), _pct(m["relation"]), _pct(m["referent"]))
+    return t
+
+
 @bench_app.command("grounding")
 def grounding_cmd(
     data: Path = typer.Option(None, "--data", help="shard directory to score (default: the cached held-out set)"),
@@ -194,6 +206,11 @@ def grounding_cmd(
     repeats: int = typer.Option(20, min=1, help="timing repeats (median)"),
     wording: str = typer.Option("as_is", help="as_is, or train: re-word every instruction with a TRAIN "
                                 "template of its spec (what held-out wording costs)"),
+    as_worded: bool = typer.Option(False, "--as-worded", help="give the image model the words as said, not the "
+                                   "text side's understanding (the conditioning calibrated on val)"),
+    text_samples: int = typer.Option(2000, "--text-samples", min=1, help="TEST-worded sentences for the "
+                                     "text-only understanding table"),
+    threads: int = typer.Option(2, min=1, help="torch threads for scoring (1 is faster on a crowded CPU)"),
 ) -> None:
     """Peak-in-region, heatmap mass and refusal accuracy per relation, ablation rows, and timing."""
     import contextlib
@@ -225,15 +242,21 @@ def grounding_cmd(
         if not weights_path.is_file():
             hint = " (train and ship it: mapnav train configs/train/sim-small.yaml)" if weights is None else ""
             raise MapnavError(f"RoboMAP weights not found at {weights_path}{hint}")
-        from mapnav.robomap.model import load_model
+        from mapnav.robomap.grounder import RobomapGrounder
+        from mapnav.robomap.understanding import score, template_texts
 
-        model, doc = load_model(weights_path)
-        threshold, source = bm.refuse_threshold(doc)
-        metrics = bm.evaluate_grounding(model, data, split=split, threshold=threshold, max_samples=max_samples,
-                                        text_encoder=encoder, progress=True, wording=wording)
-        metrics["threshold_source"] = source
+        grounder = RobomapGrounder(weights=weights_path, text_encoder=encoder, conditioning=not as_worded)
+        model = grounder.model
+        test_texts = template_texts("test", text_samples, seed=0)
+        understood = score(lambda pairs: grounder.understanding.understand_many([t for t, _ in pairs]), test_texts)
+        console.print(_understanding_table(understood, f"Text-only understanding on {len(test_texts)} TEST-worded "
+                                                       "sentences"))
+        metrics = bm.evaluate_grounding(grounder, data, split=split, max_samples=max_samples, progress=True,
+                                        wording=wording, threads=threads)
+        threshold, source = metrics["threshold"], metrics["threshold_source"]
+        metrics["conditioning"] = grounder.conditioning
         tm = bm.timing(model, repeats=repeats)
-        result.update({"weights": str(weights_path), "metrics": metrics, "timing": tm})
+        result.update({"weights": str(weights_path), "metrics": metrics, "timing": tm, "understanding": understood})
         words = "" if wording == "as_is" else f", {wording} wording"
         console.print(_relation_table(metrics, f"RoboMAP grounding: {weights_path.name} on {data} ({split}{words})"))
         console.print(f"refusal threshold {threshold:.2f} ({source}); accuracy (present peak hits + absent "

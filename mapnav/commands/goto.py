@@ -68,15 +68,17 @@ def run_goto(instruction: str, world: str, seed: int = 0, start: str | None = No
         else:
             g = make_grounder(grounder, **({"weights": weights} if weights is not None else {}))
         cfg = NavConfig(planner=planner, max_time_s=max_time, seed=seed)
+        understood = g.understand(instruction)
         if record is not None:
             from mapnav.replay import Recorder
 
             recorder = Recorder(record, name=f"goto {instruction!r} in {w.name}", instruction=instruction,
-                                understood=g.understand(instruction).describe())
+                                understood=understood.describe())
         try:
             nav = Navigator(env, g, cfg, observers=[recorder] if recorder is not None else [], log=log)
             log(f"goto: {instruction!r} in {w.name} from ({start_pose.x:.2f}, {start_pose.y:.2f}, "
                 f"{start_pose.yaw:.2f}) with the {grounder} grounder, {planner} planner")
+            log(f"understood: {understood.describe()}")
             result = nav.run(instruction)
         except BaseException as exc:
             if recorder is not None:
@@ -86,7 +88,7 @@ def run_goto(instruction: str, world: str, seed: int = 0, start: str | None = No
             recorder.close()
     out = result.to_json()
     out.update(instruction=instruction, world=w.name, seed=seed, planner=planner,
-               start=list(start_pose.as_tuple()))
+               start=list(start_pose.as_tuple()), understood=understood.to_dict())
     out["distance_to_region"] = _distance_to_region(instruction, w, start_pose, result)
     if record is not None:
         out["record"] = str(record)

@@ -119,14 +119,18 @@ def register(app: typer.Typer) -> None:
         rgb = read_rgb(image)
         _encode(Path(out), np.zeros((2, 2, 3), np.uint8))  # a bad --out fails before the model loads
         g = make_grounder(grounder, weights=weights)
+        understood = g.understand(text)
         heat = g.predict(View(rgb=rgb), text)  # Heatmap [H, W] at the image's size
         threshold, source = refuse_threshold(g.checkpoint)
+        if g.refuse_threshold != threshold:  # calibrated on val for the text side's conditioning
+            threshold, source = g.refuse_threshold, "calibrated on val with the text side's conditioning"
         h, w = rgb.shape[:2]
         min_dist = max(1, round(PEAK_MIN_DISTANCE_224 * max(h, w) / 224))
         peaks = heat.peaks(k=top, min_distance=min_dist)
         write_image_atomic(out, draw_peaks(heatmap_overlay(rgb, heat.values), peaks))
         refuse = heat.confidence < threshold
         typer.echo(f"{grounder} grounding of {text!r} in {image} ({w} x {h})")
+        typer.echo(f"understood: {understood.describe()}")
         for rank, p in enumerate(peaks, start=1):
             typer.echo(f"peak {rank}: u={p.u} v={p.v} confidence={p.value:.3f}")
         verdict = "yes" if refuse else "no"
@@ -136,6 +140,7 @@ def register(app: typer.Typer) -> None:
         if json_out:
             typer.echo(json.dumps({
                 "image": str(image), "instruction": text, "grounder": grounder, "size": [w, h],
+                "understood": understood.to_dict(),
                 "peaks": [{"u": p.u, "v": p.v, "confidence": p.value} for p in peaks],
                 "confidence": heat.confidence, "threshold": threshold, "threshold_source": source,
                 "refuse": bool(refuse), "out": str(out)}))

@@ -1,5 +1,8 @@
 """`mapnav train CONFIG.yaml [--resume] [--out DIR]`: train RoboMAP on `mapnav datagen` shards.
 
+A config with `kind: text` (configs/train/text.yaml) trains the text side instead: text-only, from
+the training grammar, `--out` naming its .safetensors file.
+
 The config is a typed YAML file (see configs/train/sim-small.yaml; unknown keys are an error).
 `--resume` continues exactly from OUT/last.safetensors; `--out` overrides the config's output directory.
 """
@@ -23,10 +26,20 @@ def register(app: typer.Typer) -> None:
         fusion: str = typer.Option(None, help="override the text fusion: film, attention, film_attention"),
         steps: int = typer.Option(None, help="override the number of steps"),
     ) -> None:
-        """Train the RoboMAP grounding model; checkpoints and metrics go to OUT."""
+        """Train the RoboMAP grounding model (or, for a `kind: text` config, its text side)."""
         import json
 
-        from mapnav.robomap.train import load_train_config, train
+        from mapnav.robomap.train import config_kind, load_train_config, train
+
+        if config_kind(config) == "text":
+            from mapnav.robomap.understanding import load_text_train_config, train_text_side
+
+            tcfg = load_text_train_config(config, out=out, steps=steps)
+            _, metrics = train_text_side(tcfg)
+            typer.echo(json.dumps({"out": str(tcfg.out), "seconds": metrics["seconds"],
+                                   "val_relation": metrics["val"]["relation"],
+                                   "val_referent": metrics["val"]["referent"], "history": metrics["history"]}))
+            return
 
         cfg = load_train_config(config, out=out, model=model, decoder=decoder, loss=loss, fusion=fusion, steps=steps)
         metrics = train(cfg, resume=resume)

@@ -32,6 +32,7 @@ def group_stats(rows: list[dict]) -> dict:
         "fallbacks": sum(r["fallbacks"] for r in rows),
         "episodes_with_fallback": sum(r["fallbacks"] > 0 for r in rows),
         "grounding_hit": _mean(r["grounding_hit"] for r in reach),
+        "understood": _mean(r.get("understood_right") for r in rows),
         "decision_ms_median": round(statistics.median(r["decision_ms"] for r in rows), 1) if rows else None,
         "refusal": RefusalStats.of(rows).to_json(),
     }
@@ -70,11 +71,12 @@ def _fmt(v, pct: bool = False) -> str:
 
 def _table(title: str, groups: dict[str, dict]) -> list[str]:
     lines = [f"| {title} | n | success % | reach success % | SPL | SoftSPL | dist. to region (m) | grounding hit % "
-             "| fallbacks | collisions |", "|---|---|---|---|---|---|---|---|---|---|"]
+             "| understood % | fallbacks | collisions |", "|---|---|---|---|---|---|---|---|---|---|---|"]
     for name, s in groups.items():
         lines.append(f"| {name} | {s['episodes']} | {_fmt(s['success'], True)} | {_fmt(s['reach_success'], True)} | "
                      f"{_fmt(s['spl'])} | {_fmt(s['soft_spl'])} | {_fmt(s['distance_to_region'])} | "
-                     f"{_fmt(s['grounding_hit'], True)} | {s['fallbacks']} | {s['collisions']} |")
+                     f"{_fmt(s['grounding_hit'], True)} | {_fmt(s.get('understood'), True)} | {s['fallbacks']} | "
+                     f"{s['collisions']} |")
     return lines
 
 

@@ -45,6 +45,14 @@ def _finite_or_none(x: float | None, digits: int = 4) -> float | None:
     return None if x is None or not math.isfinite(x) else round(float(x), digits)
 
 
+def _understood_right(understood, spec) -> bool:
+    """Whether the grounder's understanding names the episode's relation and slot categories."""
+    from mapnav.grounding import understanding_of
+
+    want = understanding_of(spec)
+    return understood.relation == want.relation and tuple(understood.objects) == want.objects
+
+
 def _grounding_hit(peak_uv, region, frame, heat_shape) -> bool | None:
     """Whether the first heatmap's peak (pixels of a heat_shape image) falls in the region's mask."""
     from mapnav.tasks.masks import region_mask
@@ -100,13 +108,14 @@ def run_episode(episode: Episode, grounder: str, time_limit_s: float, *, cache: 
         region = evaluate(spec, world, start)
         start_frame = env.observe()
         g = make_episode_grounder(grounder, episode, world, env, cache, threads, weights, text_model_dir)
+        understood = g.understand(episode.instruction)
         capture = EvalCapture()
         observers: list[NavObserver] = [capture]
         if record_path is not None:
             from mapnav.replay import Recorder
 
             recorder = Recorder(record_path, name=f"{episode.id} ({grounder}): {episode.instruction!r}",
-                                instruction=episode.instruction, understood=g.understand(episode.instruction).describe())
+                                instruction=episode.instruction, understood=understood.describe())
             observers.append(recorder)
         cfg = NavConfig(max_time_s=time_limit_s, seed=episode.seed)
         nav = Navigator(env, g, cfg, observers=observers)
@@ -145,6 +154,7 @@ def run_episode(episode: Episode, grounder: str, time_limit_s: float, *, cache: 
         "collisions": result.collisions, "fallbacks": len(result.fallbacks),
         "confidence": result.confidence, "grounding_hit": scores["grounding_hit"],
         "looked_around": result.looked_around, "looked_closer": result.looked_closer,
+        "understood": understood.to_dict(), "understood_right": _understood_right(understood, spec),
         "sim_time_s": result.sim_time_s,
         "final_xy": [round(fx, 4), round(fy, 4)], "goal_xy": list(result.goal_xy) if result.goal_xy else None,
         "trajectory_sha256": result.trajectory_sha256,

@@ -134,7 +134,7 @@ def _summarise(rows: dict[str, list[list[float]]], threshold: float) -> dict[str
 
 def evaluate_grounding(model_or_grounder, data_dir: str | Path, split: str = "val", threshold: float | None = None,
                        max_samples: int | None = None, text_encoder=None, batch_size: int = BATCH,
-                       progress: bool = False, wording: str = "as_is") -> dict[str, Any]:
+                       progress: bool = False, wording: str = "as_is", threads: int = THREADS) -> dict[str, Any]:
     """Score a RoboMapModel (batched, one text embedding per distinct text) or any Grounder on a shard set.
 
     `model_or_grounder`: a RoboMapModel (needs `text_encoder`, else MiniLM is loaded), a RobomapGrounder
@@ -147,8 +147,14 @@ def evaluate_grounding(model_or_grounder, data_dir: str | Path, split: str = "va
 
     from mapnav.robomap.dataset import GroundingDataset, load_shard, unpack_mask
 
+    from mapnav.robomap.grounder import PointGrounder, RobomapGrounder
+
     model, encoder, grounder, doc = _model_and_text(model_or_grounder, text_encoder)
-    if threshold is None:
+    learned = model_or_grounder if isinstance(model_or_grounder, (RobomapGrounder, PointGrounder)) else None
+    robomap = learned.robomap if isinstance(learned, PointGrounder) else learned
+    if threshold is None and robomap is not None and robomap.conditioning is not None:
+        threshold, source = robomap.refuse_threshold, "text-side conditioning (calibrated on val)"
+    elif threshold is None:
         threshold, source = refuse_threshold(doc)
     else:
         source = "given"
@@ -158,6 +164,8 @@ def evaluate_grounding(model_or_grounder, data_dir: str | Path, split: str = "va
         raise MapnavError(f"unknown wording {wording!r}; valid: {', '.join(WORDINGS)}")
     ds = GroundingDataset(Path(data_dir), split)
     texts_of = dict(zip(ds.texts, train_wordings(ds.texts) if wording == "train" else ds.texts))
+    if model is not None and robomap is not None:  # what the grounder gives its image model (see predict)
+        texts_of = {k: robomap.conditioning_text(v) for k, v in texts_of.items()}
     chosen = _select(len(ds), max_samples)
     t0 = time.perf_counter()
     emb = None
@@ -171,7 +179,7 @@ def evaluate_grounding(model_or_grounder, data_dir: str | Path, split: str = "va
         emb = {t: torch.from_numpy(vecs[k]) for k, t in enumerate(used)}
         model.eval()
     prev_threads = torch.get_num_threads()
-    torch.set_num_threads(THREADS)
+    torch.set_num_threads(threads)
 
     rows: dict[str, list[list[float]]] = defaultdict(list)
     bar = _progress_bar(progress, len(chosen))

@@ -15,7 +15,7 @@ from typing import Sequence
 import numpy as np
 
 from mapnav.errors import MapnavError
-from mapnav.grounding import Grounder, Heatmap, View, as_view, register_grounder, validate_instruction
+from mapnav.grounding import Grounder, Heatmap, Understanding, View, as_view, register_grounder, validate_instruction
 
 SHIPPED_WEIGHTS = Path(__file__).parent / "weights" / "robomap-sim-small.safetensors"
 MODEL_SIZE = 224
@@ -32,11 +32,13 @@ def _check_rgb(rgb: np.ndarray) -> np.ndarray:
 class RobomapGrounder(Grounder):
     name = "robomap"
 
-    def __init__(self, weights: Path | str | None = None, threads: int = 2, text_encoder=None) -> None:
+    def __init__(self, weights: Path | str | None = None, threads: int = 2, text_encoder=None,
+                 text_side: Path | str | None = None, conditioning: bool = True) -> None:
         import torch
 
         from mapnav.robomap.model import load_model
         from mapnav.robomap.text import TextEncoder
+        from mapnav.robomap.understanding import TextUnderstanding, conditioning_for
 
         weights = Path(weights) if weights is not None else SHIPPED_WEIGHTS
         if not weights.is_file():
@@ -46,12 +48,32 @@ class RobomapGrounder(Grounder):
         self.model, self.checkpoint = load_model(weights)
         self.text = text_encoder or TextEncoder()
         self._emb: dict[str, "torch.Tensor"] = {}
+        self.understanding = TextUnderstanding(text_side)
+        # Set when the text side was calibrated with these image weights (see `conditioning_for`).
+        self.conditioning = conditioning_for(self.understanding.doc, weights) if conditioning else None
+
+    def understand(self, instruction: str) -> Understanding:
+        """What the learned text side reads in the instruction (relation, referents, confidence)."""
+        return self.understanding(validate_instruction(instruction))
+
+    def conditioning_text(self, instruction: str) -> str:
+        """The text the image model is given: the understood goal in its canonical training wording when
+        the text side is sure enough (and was calibrated with this model), else the instruction."""
+        from mapnav.robomap.understanding import conditioning_text
+
+        text = validate_instruction(instruction)
+        if self.conditioning is None:
+            return text
+        return conditioning_text(self.understand(text), text, self.conditioning["min_confidence"])
 
     @property
     def refuse_threshold(self) -> float:
-        """The checkpoint's refusal threshold on the peak value (calibrated on val when training ends)."""
+        """The refusal threshold on the peak value, calibrated on val: with the text side's conditioning,
+        its calibration; else the checkpoint's (calibrated when training ended)."""
         from mapnav.robomap.benchmark import refuse_threshold
 
+        if self.conditioning is not None:
+            return float(self.conditioning["refuse_threshold"])
         return refuse_threshold(self.checkpoint)[0]
 
     def prepare(self, instructions: Sequence[str]) -> None:
@@ -64,7 +86,7 @@ class RobomapGrounder(Grounder):
 
         if instruction not in self._emb:
             self._emb[instruction] = torch.from_numpy(  # [1, 384] or [1, 1 + tokens, 384]
-                self.text.encode([instruction], tokens=self.model.text_tokens))
+                self.text.encode([self.conditioning_text(instruction)], tokens=self.model.text_tokens))
         return self._emb[instruction]
 
     def heatmap_224(self, rgb: np.ndarray, instruction: str) -> np.ndarray:
@@ -104,12 +126,17 @@ class PointGrounder(Grounder):
 
     name = "point"
 
-    def __init__(self, weights: Path | str | None = None, threads: int = 2, text_encoder=None) -> None:
-        self.robomap = RobomapGrounder(weights=weights, threads=threads, text_encoder=text_encoder)
+    def __init__(self, weights: Path | str | None = None, threads: int = 2, text_encoder=None,
+                 text_side: Path | str | None = None, conditioning: bool = True) -> None:
+        self.robomap = RobomapGrounder(weights=weights, threads=threads, text_encoder=text_encoder,
+                                       text_side=text_side, conditioning=conditioning)
 
     @property
     def checkpoint(self) -> dict:
         return self.robomap.checkpoint
+
+    def understand(self, instruction: str) -> Understanding:
+        return self.robomap.understand(instruction)
 
     @property
     def refuse_threshold(self) -> float:

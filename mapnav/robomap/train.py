@@ -16,7 +16,7 @@ import json
 import math
 import time
 from pathlib import Path
-from typing import Literal
+from typing import Any, Literal
 
 import numpy as np
 import torch
@@ -79,10 +79,12 @@ class TrainConfig(BaseModel):
         return v
 
 
-def load_train_config(path: Path, **overrides) -> TrainConfig:
-    """Read and validate a training config; every mistake is one MapnavError naming the file, line and field."""
+CONFIG_KINDS = ("grounding", "text")  # `kind:` in a training config: the image model, or the text side
+
+
+def _read_config(path: Path) -> tuple[dict, Any]:
     from mapnav.fileio import read_text_file
-    from mapnav.sim.world import _line_of, parse_yaml
+    from mapnav.sim.world import parse_yaml
 
     path = Path(path)
     if not path.is_file():
@@ -91,9 +93,29 @@ def load_train_config(path: Path, **overrides) -> TrainConfig:
     raw = {} if raw is None else raw
     if not isinstance(raw, dict):
         raise MapnavError(f"{path} must be a mapping of training settings")
+    return raw, root
+
+
+def config_kind(path: Path) -> str:
+    """What a training config trains: its `kind:` ("grounding" when absent)."""
+    kind = _read_config(path)[0].get("kind", "grounding")
+    if kind not in CONFIG_KINDS:
+        raise MapnavError(f"{path}: field 'kind': must be one of {', '.join(CONFIG_KINDS)}, not {kind!r}")
+    return kind
+
+
+def validated_config(path: Path, cls, overrides: dict, kind: str = "grounding"):
+    """Read and validate a training config as `cls`; every mistake is one MapnavError naming the file,
+    line and field."""
+    from mapnav.sim.world import _line_of
+
+    raw, root = _read_config(path)
+    if raw.get("kind", "grounding") != kind:
+        raise MapnavError(f"{path}: field 'kind': expected {kind!r}, got {raw.get('kind')!r}")
+    raw.pop("kind", None)
     raw.update({k: v for k, v in overrides.items() if v is not None})
     try:
-        cfg = TrainConfig(**raw)
+        cfg = cls(**raw)
     except ValidationError as exc:
         err = exc.errors()[0]
         loc = tuple(err["loc"])
@@ -103,6 +125,11 @@ def load_train_config(path: Path, **overrides) -> TrainConfig:
         msg = "unknown key" if err["type"] == "extra_forbidden" else err["msg"]
         raise MapnavError(f"{path}: field {field!r}: {msg}{where}") from None
     return cfg  # relative paths (data, out, ship) are relative to the working directory
+
+
+def load_train_config(path: Path, **overrides) -> TrainConfig:
+    """Read and validate an image-model training config (see `validated_config`)."""
+    return validated_config(path, TrainConfig, overrides)
 
 
 def lr_at(step: int, cfg: TrainConfig) -> float:
@@ -264,12 +291,16 @@ def calibrate_refusal(model, ds, text_emb: torch.Tensor, max_false_refusal: floa
         for i, k in enumerate(b["kind"].tolist()):
             (absent if k == 0 else present).append(float(peak[i]))
     model.train()
-    present_arr, absent_arr = np.sort(np.asarray(present)), np.asarray(absent)
+    return threshold_from_peaks(present, absent, max_false_refusal)
+
+
+def threshold_from_peaks(present, absent, max_false_refusal: float = 0.1) -> dict[str, float]:
+    """The refusal threshold from val heatmap peaks of present and absent targets: the highest whose
+    false-refusal rate (present peaks below it) stays <= max_false_refusal."""
+    present_arr, absent_arr = np.sort(np.asarray(present, dtype=np.float64)), np.asarray(absent, dtype=np.float64)
     if len(present_arr) == 0:
         return {}
-    # Refuse when peak < t: false refusals = share of present peaks below t.
-    t = float(np.quantile(present_arr, max_false_refusal)) if len(present_arr) else 0.5
-    t = float(np.clip(t, 0.02, 0.98))
+    t = float(np.clip(np.quantile(present_arr, max_false_refusal), 0.02, 0.98))
     return {"refuse_threshold": round(t, 4),
             "calibration_false_refusal": float((present_arr < t).mean()),
             "calibration_refusal_accuracy": float((absent_arr < t).mean()) if len(absent_arr) else float("nan"),

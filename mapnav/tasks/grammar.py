@@ -46,12 +46,16 @@ PLACES: dict[str, tuple[str, ...]] = {
         "in between {the} two {ns}", "halfway between {the} {ns}", "midway between {the} two {ns}",
         "in the gap between {the} {ns}", "in the space between {the} two {ns}", "right between {the} {ns}",
         "in the middle between {the} {ns}", "in the opening between {the} two {ns}",
+        "in the middle of {the} two {ns}", "in the centre between {the} {ns}", "at the midpoint between {the} {ns}",
+        "in the gap separating {the} two {ns}", "in the space separating {the} {ns}",
     ),
     "between_pair": (
         "between {np_a} and {np_b}", "in between {np_a} and {np_b}", "halfway between {np_a} and {np_b}",
         "midway between {np_a} and {np_b}", "in the gap between {np_a} and {np_b}",
         "in the space between {np_a} and {np_b}", "right between {np_a} and {np_b}",
         "in the middle between {np_a} and {np_b}", "in the opening between {np_a} and {np_b}",
+        "in the centre between {np_a} and {np_b}", "at the midpoint between {np_a} and {np_b}",
+        "in the gap separating {np_a} and {np_b}", "in the middle of {np_a} and {np_b}",
     ),
     "left_of": (
         "to the left of {np}", "left of {np}", "on the left of {np}", "on the left side of {np}",
@@ -144,10 +148,10 @@ CLAUSES: dict[str, tuple[str, ...]] = {
 }
 
 MOTION_VERBS = ("go", "drive", "head", "move", "get", "roll", "travel", "make your way", "take me", "bring me",
-                "go over", "drive over", "head over")
+                "go over", "drive over", "head over", "get yourself", "take yourself")
 PLACE_VERBS = ("stop", "park", "wait", "stay", "stand", "pull up", "position yourself", "put yourself",
                "place yourself", "come to a stop", "settle", "end up")
-GOTO_VERBS = ("go to", "drive to", "head to", "head over to", "take me to", "bring me to", "get to", "move to",
+GOTO_VERBS = ("get yourself over to", "take yourself to", "bring yourself to", "go right up to", "go to", "drive to", "head to", "head over to", "take me to", "bring me to", "get to", "move to",
               "go over to", "drive up to", "make your way to", "navigate to", "travel to", "roll over to",
               "approach", "find", "go and find", "visit", "get over to", "go up to", "stop at", "park at", "wait at",
               "pull up at", "stop by")

@@ -14,7 +14,9 @@ import numpy as np
 
 from mapnav.errors import MapnavError
 from mapnav.geometry import Pose2D
-from mapnav.grounding import Grounder, Heatmap, View, as_view, register_grounder, validate_instruction
+from mapnav.grounding import (
+    Grounder, Heatmap, Understanding, View, as_view, register_grounder, understanding_of, validate_instruction,
+)
 from mapnav.robomap.synthesis import mask_heatmap
 from mapnav.sim.frame import Frame
 from mapnav.sim.world import World
@@ -58,6 +60,10 @@ class OracleGrounder(Grounder):
                 f"the oracle grounder only understands the task phrasings (e.g. \"free space between the "
                 f"sweepers\", \"go to the chair\", \"follow the path\"), not {instruction!r}")
         return spec
+
+    def understand(self, instruction: str) -> Understanding:
+        """The goal spec itself (confidence 1): ground truth, like its heatmap."""
+        return understanding_of(self.spec_for(instruction))
 
     def region_for(self, instruction: str) -> Region:
         spec = self.spec_for(instruction)

@@ -229,6 +229,22 @@ def phrase(spec: GoalSpec, rng: np.random.Generator, split: Split) -> str:
     return _fill(str(rng.choice(SPLITS[split][family_of(spec)])), spec, rng)
 
 
+def canonical_wording(spec: GoalSpec) -> str:
+    """`spec` in one fixed TRAIN wording: its family's first TRAIN template, each noun's first word."""
+    family = family_of(spec)
+    template = TRAIN[family][0]
+    slots = {"path": PATH_WORDS[0]}
+    if spec.relation == "along" and spec.distance is not None:
+        slots["d"], slots["unit"] = f"{spec.distance:g}", "metre" if spec.distance == 1 else "metres"
+    elif family == "between_same":
+        slots["objs"] = plural_words(spec.objects[0])[0]
+    elif family == "between_pair":
+        slots["a"], slots["b"] = singular_words(spec.objects[0])[0], singular_words(spec.objects[1])[0]
+    elif family != "free_space_room" and spec.relation != "along":
+        slots["obj"] = singular_words(spec.objects[0])[0]
+    return template.format(**{k: v for k, v in slots.items() if "{" + k + "}" in template})
+
+
 def rephrase(spec: GoalSpec, rng: np.random.Generator) -> str:
     """One training-time rewording of `spec` from `recombined_templates()` (TRAIN templates if it has none)."""
     family = family_of(spec)
@@ -408,6 +424,6 @@ def all_templates(split: Split | None = None) -> list[tuple[str, str]]:
 
 
 __all__ = [
-    "FAMILIES", "PATH_WORDS", "SPLITS", "TEST", "TRAIN", "VAL", "VAL_FAMILIES", "all_templates", "family_of", "match", "normalise", "parse",
+    "FAMILIES", "PATH_WORDS", "SPLITS", "TEST", "TRAIN", "VAL", "VAL_FAMILIES", "all_templates", "canonical_wording", "family_of", "match", "normalise", "parse",
     "phrase", "plural_words", "pluralise", "recombined_templates", "rephrase", "singular_words", "split_of",
 ]

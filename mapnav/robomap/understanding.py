@@ -1,0 +1,528 @@
+"""The learned text side: what an instruction asks for (its relation and the categories in its slots).
+
+Why learned: the frozen MiniLM sentence vectors do not separate the words that carry a goal ("the
+near side of the chair" lies at cosine 0.93 from "the far side of the chair"); the mapping from words
+to relations has to come from training data. `TextSide` is a small transformer over MiniLM's frozen
+token embeddings (its word-piece vocabulary and embedding layer, read from the same sha256-pinned
+files as `text.TextEncoder`), trained text-only on large batches from the compositional grammar
+(`mapnav.tasks.grammar`) and the TRAIN templates, with two heads:
+- relation: the 11 relations of `tasks.spec.RELATIONS` and "absent" (an object no world has);
+- referents: per slot (2), the category filling it, "path", "room", "absent" or "none" (slot unused).
+
+`Understanding` (see `mapnav.grounding`) is read from the heads: the most likely relation and
+referents, with confidence = the smaller of the relation's and the used slots' probabilities.
+Weights: `<name>.safetensors` (fp16) + `<name>.json` beside it (format, config, metadata), the shipped
+file pinned in `weights/pins.json` like the image model. Training: `mapnav train configs/train/text.yaml`.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import re
+import time
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+from pydantic import BaseModel, ConfigDict, Field
+from torch import nn
+
+from mapnav.errors import MapnavError
+from mapnav.sim.categories import CATEGORIES
+from mapnav.tasks.spec import ABSENT_NAMES, RELATIONS, GoalSpec, category_of
+
+ABSENT = "absent"
+NONE = "none"
+RELATION_CLASSES: tuple[str, ...] = tuple(RELATIONS) + (ABSENT,)
+REFERENT_CLASSES: tuple[str, ...] = (NONE,) + tuple(sorted(CATEGORIES)) + ("path", "room", ABSENT)
+SLOTS = 2
+MAX_TOKENS = 32
+EMBED_DIM = 384
+TEXT_FORMAT = "mapnav-text-side"
+SHIPPED_TEXT = Path(__file__).parent / "weights" / "robomap-text.safetensors"
+
+
+def labels(spec: GoalSpec) -> tuple[int, tuple[int, ...]]:
+    """(relation class, one referent class per slot) of a goal spec (`grounding.understanding_of`)."""
+    from mapnav.grounding import understanding_of
+
+    u = understanding_of(spec)
+    refs = list(u.objects) if u.relation != ABSENT else [
+        ABSENT if n in ABSENT_NAMES else (category_of(n) or NONE) for n in spec.objects]
+    refs += [NONE] * (SLOTS - len(refs))
+    return RELATION_CLASSES.index(u.relation), tuple(REFERENT_CLASSES.index(r) for r in refs[:SLOTS])
+
+
+# --- MiniLM's frozen word pieces --------------------------------------------------------------------
+
+
+class WordPieces:
+    """Instruction strings -> MiniLM's frozen input embeddings [B, L, 384] and a padding mask [B, L].
+
+    The tokenizer (`tokenizer.json`) and the embedding layer (word + position + type embeddings and
+    their LayerNorm, from `model.safetensors`) are read from the pinned MiniLM files on first use; no
+    transformer layer runs, so a batch costs a table lookup.
+    """
+
+    def __init__(self, model_dir: Path | None = None) -> None:
+        self.model_dir = model_dir
+        self._tok = None
+        self._emb: dict[str, torch.Tensor] | None = None
+
+    def _load(self) -> None:
+        if self._tok is not None:
+            return
+        from safetensors import safe_open
+        from tokenizers import Tokenizer
+
+        from mapnav.robomap.text import (
+            MINILM_FILES_SHA256, MINILM_SHA256, WEIGHTS_FILE, default_model_dir, verify_files,
+        )
+
+        model_dir = Path(self.model_dir or default_model_dir())
+        verify_files(model_dir, {WEIGHTS_FILE: MINILM_SHA256, "tokenizer.json": MINILM_FILES_SHA256["tokenizer.json"]})
+        tok = Tokenizer.from_file(str(model_dir / "tokenizer.json"))
+        tok.no_padding()
+        tok.enable_truncation(MAX_TOKENS)
+        with safe_open(str(model_dir / WEIGHTS_FILE), "pt") as f:
+            self._emb = {k: f.get_tensor(f"embeddings.{k}").float() for k in
+                         ("word_embeddings.weight", "position_embeddings.weight", "token_type_embeddings.weight",
+                          "LayerNorm.weight", "LayerNorm.bias")}
+        self._tok = tok
+
+    def ids(self, texts: list[str]) -> tuple[torch.Tensor, torch.Tensor]:
+        """(token ids int64 [B, L], padding bool [B, L]), L = the longest text (at most MAX_TOKENS)."""
+        self._load()
+        enc = self._tok.encode_batch([str(t) for t in texts])
+        n = max(1, max(len(e.ids) for e in enc))
+        ids = torch.zeros(len(enc), n, dtype=torch.long)
+        pad = torch.ones(len(enc), n, dtype=torch.bool)
+        for i, e in enumerate(enc):
+            ids[i, :len(e.ids)] = torch.tensor(e.ids, dtype=torch.long)
+            pad[i, :len(e.ids)] = False
+        return ids, pad
+
+    def embed(self, ids: torch.Tensor) -> torch.Tensor:
+        """MiniLM's embedding layer output (frozen) for token ids [B, L] -> float32 [B, L, 384]."""
+        self._load()
+        e = self._emb
+        x = e["word_embeddings.weight"][ids] + e["position_embeddings.weight"][: ids.shape[1]][None]
+        x = x + e["token_type_embeddings.weight"][0]
+        return torch.nn.functional.layer_norm(x, (EMBED_DIM,), e["LayerNorm.weight"], e["LayerNorm.bias"], 1e-12)
+
+    def __call__(self, texts: list[str]) -> tuple[torch.Tensor, torch.Tensor]:
+        ids, pad = self.ids(texts)
+        return self.embed(ids), pad
+
+
+# --- the model --------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class TextSideConfig:
+    width: int = 128
+    layers: int = 2
+    heads: int = 4
+    ff: int = 256
+    dropout: float = 0.1
+
+
+class TextSide(nn.Module):
+    """MiniLM token embeddings [B, L, 384] -> contextual features [B, L, width] and the two heads.
+
+    Queries (relation, slot 0, slot 1) attend over the features; each pooled vector feeds its head.
+    """
+
+    def __init__(self, cfg: TextSideConfig = TextSideConfig()) -> None:
+        super().__init__()
+        self.cfg = cfg
+        w = cfg.width
+        self.proj = nn.Sequential(nn.Linear(EMBED_DIM, w), nn.LayerNorm(w))
+        self.pos = nn.Parameter(torch.zeros(1, MAX_TOKENS, w))
+        nn.init.trunc_normal_(self.pos, std=0.02)
+        layer = nn.TransformerEncoderLayer(w, cfg.heads, cfg.ff, cfg.dropout, batch_first=True, norm_first=True)
+        self.encoder = nn.TransformerEncoder(layer, cfg.layers, enable_nested_tensor=False)
+        self.norm = nn.LayerNorm(w)
+        self.queries = nn.Parameter(torch.randn(1 + SLOTS, w) * 0.02)
+        self.pool = nn.MultiheadAttention(w, cfg.heads, batch_first=True)
+        self.relation_head = nn.Linear(w, len(RELATION_CLASSES))
+        self.referent_head = nn.Linear(w, len(REFERENT_CLASSES))
+
+    def forward(self, emb: torch.Tensor, pad: torch.Tensor):
+        """emb [B, L, 384], pad bool [B, L] -> (features [B, L, W], relation logits [B, 12],
+        referent logits [B, SLOTS, R])."""
+        x = self.proj(emb) + self.pos[:, : emb.shape[1]]
+        x = self.norm(self.encoder(x, src_key_padding_mask=pad))
+        q = self.queries[None].expand(x.shape[0], -1, -1)
+        pooled, _ = self.pool(q, x, x, key_padding_mask=pad)  # [B, 1 + SLOTS, W]
+        return x, self.relation_head(pooled[:, 0]), self.referent_head(pooled[:, 1:])
+
+
+# --- reading an understanding -------------------------------------------------------------------------
+
+
+class TextUnderstanding:
+    """Instruction -> `Understanding`, from a trained `TextSide` (cached per instruction)."""
+
+    def __init__(self, weights: Path | str | None = None, words: WordPieces | None = None) -> None:
+        self.weights = Path(weights) if weights is not None else SHIPPED_TEXT
+        self.model, self.doc = load_text_side(self.weights)
+        self.words = words or WordPieces()
+        self._cache: dict[str, Any] = {}
+
+    def understand_many(self, texts: list[str]):
+        todo = [t for t in dict.fromkeys(texts) if t not in self._cache]
+        self._cache.update(zip(todo, read_understandings(self.model, self.words, todo)))
+        return [self._cache[t] for t in texts]
+
+    def __call__(self, instruction: str):
+        return self.understand_many([instruction])[0]
+
+
+_DISTANCE = re.compile(r"(\d+(?:\.\d+)?)\s*(?:metres|meters|metre|meter|m)\b")
+
+
+def spec_of(understood, instruction: str) -> GoalSpec | None:
+    """The goal spec an understanding names (the distance of `along` read from the instruction's
+    "N metres"), or None when it names nothing a world has (absent, unknown, a slot left empty)."""
+    from pydantic import ValidationError
+
+    if understood.relation in (None, ABSENT) or any(o in (NONE, ABSENT) for o in understood.objects):
+        return None
+    distance = None
+    if understood.relation == "along":
+        m = _DISTANCE.search(instruction.lower())
+        distance = float(m.group(1)) if m else None
+    try:
+        return GoalSpec(relation=understood.relation, objects=list(understood.objects), distance=distance)
+    except ValidationError:  # e.g. free_space_in on a category that is not a flat area
+        return None
+
+
+def conditioning_for(doc: dict[str, Any], image_weights: Path) -> dict[str, Any] | None:
+    """The text side's conditioning settings ({"min_confidence", "refuse_threshold", "image_sha256", ...},
+    chosen on val by `calibrate_conditioning`) when they were calibrated with these image weights, else None."""
+    from mapnav.robomap.text import sha256_file
+
+    cond = (doc.get("meta") or {}).get("conditioning")
+    if not isinstance(cond, dict) or cond.get("chosen") is None or not Path(image_weights).is_file():
+        return None
+    return cond if cond.get("image_sha256") == sha256_file(Path(image_weights)) else None
+
+
+def conditioning_text(understood, instruction: str, min_confidence: float) -> str:
+    """What the image model is given: the understood spec in its canonical TRAIN wording when the text
+    side is at least `min_confidence` sure of it, else the instruction as worded."""
+    from mapnav.tasks.phrasings import canonical_wording
+
+    spec = spec_of(understood, instruction) if understood.confidence >= min_confidence else None
+    return instruction if spec is None else canonical_wording(spec)
+
+
+# --- checkpoint I/O -----------------------------------------------------------------------------------
+
+
+def save_text_side(model: TextSide, weights: Path, meta: dict[str, Any] | None = None) -> None:
+    """weights.safetensors (fp16) + weights.json (format, config, metadata), each written then renamed."""
+    from safetensors.torch import save_file
+
+    weights = Path(weights)
+    weights.parent.mkdir(parents=True, exist_ok=True)
+    state = {k: v.detach().cpu().half().contiguous() for k, v in model.state_dict().items()}
+    doc = {"format": TEXT_FORMAT, "version": 1, "config": asdict(model.cfg), "relations": list(RELATION_CLASSES),
+           "referents": list(REFERENT_CLASSES), "dtype": "float16", "meta": meta or {}}
+    tmp_w, tmp_j = weights.with_suffix(".safetensors.tmp"), weights.with_suffix(".json.tmp")
+    save_file(state, str(tmp_w))
+    tmp_j.write_text(json.dumps(doc, indent=2))
+    tmp_w.replace(weights)
+    tmp_j.replace(weights.with_suffix(".json"))
+
+
+def load_text_side(weights: Path) -> tuple[TextSide, dict[str, Any]]:
+    """Rebuild the text side from weights.json and fill it (names, shapes and, when shipped, sha256 checked)."""
+    from mapnav.robomap.model import is_shipped, read_safetensors, verify_pinned
+
+    weights = Path(weights)
+    cfg_path = weights.with_suffix(".json")
+    if not weights.is_file() or not cfg_path.is_file():
+        hint = " (run `mapnav train configs/train/text.yaml` to make it)" if weights == SHIPPED_TEXT else ""
+        raise MapnavError(f"text-side weights not found at {weights} (+ .json){hint}")
+    verify_pinned(weights, required=is_shipped(weights))
+    try:
+        doc = json.loads(cfg_path.read_text(encoding="utf-8"))
+    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        raise MapnavError(f"{cfg_path} is not valid JSON: {exc}") from None
+    if not isinstance(doc, dict) or doc.get("format") != TEXT_FORMAT:
+        raise MapnavError(f"{cfg_path} is not a mapnav text-side config")
+    if tuple(doc.get("relations", ())) != RELATION_CLASSES or tuple(doc.get("referents", ())) != REFERENT_CLASSES:
+        raise MapnavError(f"{weights} was trained for other relation or referent classes; retrain it")
+    try:
+        model = TextSide(TextSideConfig(**doc.get("config", {})))
+    except TypeError as exc:
+        raise MapnavError(f"bad text-side config in {cfg_path}: {exc}") from None
+    state = read_safetensors(weights)
+    expected = model.state_dict()
+    if set(state) != set(expected) or any(tuple(state[k].shape) != tuple(v.shape) for k, v in expected.items()):
+        raise MapnavError(f"{weights} does not match its text-side config")
+    model.load_state_dict({k: state[k].float() for k in expected})
+    return model.eval(), doc
+
+
+# --- text-only training and scoring -------------------------------------------------------------------
+
+
+def template_texts(split: str, n: int, seed: int) -> list[tuple[str, GoalSpec]]:
+    """n (instruction, spec) pairs worded by one template split, over random specs from the grammar."""
+    from mapnav.tasks.grammar import random_spec
+    from mapnav.tasks.phrasings import phrase
+
+    rng = np.random.default_rng([seed, 41])
+    out = []
+    for _ in range(n):
+        spec = random_spec(rng)
+        out.append((phrase(spec, rng, split), spec))
+    return out
+
+
+def score(understand, pairs: list[tuple[str, GoalSpec]]) -> dict[str, Any]:
+    """Text-only accuracy against each spec's `understanding_of`: relation (of the 12 classes) and
+    referents (every used slot right), overall and per relation. `understand`: pairs -> Understandings."""
+    from mapnav.grounding import understanding_of
+
+    per: dict[str, list[int]] = {}
+    rel_ok = ref_ok = 0
+    for u, (_, spec) in zip(understand(pairs), pairs):
+        want = understanding_of(spec)
+        a, b = u.relation == want.relation, tuple(u.objects) == want.objects
+        rel_ok += a
+        ref_ok += b
+        row = per.setdefault(want.relation, [0, 0, 0])
+        row[0] += a
+        row[1] += b
+        row[2] += 1
+    n = max(1, len(pairs))
+    return {"relation": rel_ok / n, "referent": ref_ok / n, "samples": len(pairs),
+            "per_relation": {k: {"relation": v[0] / v[2], "referent": v[1] / v[2], "samples": v[2]}
+                             for k, v in sorted(per.items())}}
+
+
+class TextTrainConfig(BaseModel):
+    """A text-side training run (`configs/train/text.yaml`, `kind: text`)."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    steps: int = Field(1500, gt=0)
+    batch_size: int = Field(128, gt=0)
+    lr: float = Field(2e-3, gt=0)
+    warmup_steps: int = Field(100, gt=0)
+    weight_decay: float = Field(0.05, ge=0)
+    pool: int = Field(20000, gt=0)  # distinct training instructions drawn from the grammar (+ TRAIN templates)
+    template_share: float = Field(0.25, ge=0, le=1)  # share of the pool worded by TRAIN templates
+    seed: int = 0
+    val_samples: int = Field(2000, gt=0)
+    val_every: int = Field(500, gt=0)
+    width: int = Field(128, gt=0)
+    layers: int = Field(2, gt=0)
+    heads: int = Field(4, gt=0)
+    ff: int = Field(256, gt=0)
+    dropout: float = Field(0.1, ge=0, lt=1)
+    out: Path = Path("runs/text-side/text.safetensors")  # the fp16 text side (+ .json beside it)
+    # Conditioning the image model through the text side (see `calibrate_conditioning`), chosen on val:
+    calibrate_image: Path | None = None  # the image model it is calibrated with (None: no conditioning)
+    calibrate_data: Path | None = None  # val shards (VAL phrasings, held-out worlds)
+    min_confidence_candidates: list[float] = [0.9, 0.6, 0.0]
+
+    @property
+    def side(self) -> TextSideConfig:
+        return TextSideConfig(self.width, self.layers, self.heads, self.ff, self.dropout)
+
+
+def load_text_train_config(path: Path, **overrides) -> TextTrainConfig:
+    from mapnav.robomap.train import validated_config
+
+    return validated_config(path, TextTrainConfig, overrides, kind="text")
+
+
+def training_pool(cfg: TextTrainConfig) -> list[tuple[str, GoalSpec]]:
+    """The deterministic training instructions: grammar sentences and TRAIN-template sentences."""
+    from mapnav.tasks.grammar import sample
+
+    n_tpl = int(round(cfg.template_share * cfg.pool))
+    return sample(cfg.pool - n_tpl, cfg.seed) + template_texts("train", n_tpl, cfg.seed)
+
+
+def train_text_side(cfg: TextTrainConfig, progress: bool = True, words: WordPieces | None = None,
+                    save: bool = True) -> tuple[TextSide, dict[str, Any]]:
+    """Train the text side text-only; val = VAL-template sentences (never TEST). Writes cfg.out (pinned
+    when it is the shipped file); returns (model, metrics)."""
+    torch.set_num_threads(1)  # a small model: one thread is 8x faster than two on a shared 2-core CPU
+    torch.manual_seed(cfg.seed)
+    words = words or WordPieces()
+    t0 = time.perf_counter()
+    pool = training_pool(cfg)
+    ids, pad = words.ids([t for t, _ in pool])
+    y_rel = torch.tensor([labels(s)[0] for _, s in pool])
+    y_ref = torch.tensor([labels(s)[1] for _, s in pool])
+    val = template_texts("val", cfg.val_samples, cfg.seed + 1)
+    model = TextSide(cfg.side)
+    decay = [p for p in model.parameters() if p.ndim >= 2]
+    rest = [p for p in model.parameters() if p.ndim < 2]
+    opt = torch.optim.AdamW([{"params": decay, "weight_decay": cfg.weight_decay}, {"params": rest, "weight_decay": 0}],
+                            lr=cfg.lr)
+    gen = torch.Generator().manual_seed(cfg.seed)
+    history = []
+    bar = None
+    if progress:
+        from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
+
+        bar = Progress(TextColumn("text side"), BarColumn(), TextColumn("{task.completed}/{task.total}"),
+                       TextColumn("loss {task.fields[loss]:.3f}"), TimeElapsedColumn(), TimeRemainingColumn())
+        task = bar.add_task("text", total=cfg.steps, loss=float("nan"))
+        bar.start()
+    ema = None
+    best = None  # (val relation + referent accuracy, step, state)
+    try:
+        for step in range(cfg.steps):
+            lr = cfg.lr * min(1.0, (step + 1) / cfg.warmup_steps)
+            lr *= 0.5 * (1 + math.cos(math.pi * min(1.0, step / cfg.steps))) * 0.98 + 0.02
+            for g in opt.param_groups:
+                g["lr"] = lr
+            idx = torch.randint(len(pool), (cfg.batch_size,), generator=gen)
+            b_pad = pad[idx]
+            keep = int((~b_pad).sum(1).max())
+            _, rel, ref = model(words.embed(ids[idx, :keep]), b_pad[:, :keep])
+            loss = nn.functional.cross_entropy(rel, y_rel[idx]) + nn.functional.cross_entropy(
+                ref.reshape(-1, ref.shape[-1]), y_ref[idx].reshape(-1))
+            opt.zero_grad(set_to_none=True)
+            loss.backward()
+            opt.step()
+            lv = float(loss.detach())
+            ema = lv if ema is None else 0.95 * ema + 0.05 * lv
+            if bar is not None:
+                bar.update(task, completed=step + 1, loss=ema)
+            if (step + 1) % cfg.val_every == 0 or step + 1 == cfg.steps:
+                model.eval()
+                m = score(lambda pairs: read_understandings(model, words, [t for t, _ in pairs]), val)
+                model.train()
+                history.append({"step": step + 1, "loss": ema, "val_relation": m["relation"],
+                                "val_referent": m["referent"]})
+                if best is None or m["relation"] + m["referent"] > best[0]:  # chosen on val
+                    best = (m["relation"] + m["referent"], step + 1,
+                            {k: v.detach().clone() for k, v in model.state_dict().items()})
+    finally:
+        if bar is not None:
+            bar.stop()
+    model.load_state_dict(best[2])
+    model.eval()
+    metrics = {"seconds": round(time.perf_counter() - t0, 1), "history": history, "chosen_step": best[1],
+               "val": score(lambda pairs: read_understandings(model, words, [t for t, _ in pairs]), val),
+               "train_config": cfg.model_dump(mode="json")}
+    if save:
+        from mapnav.robomap.model import is_shipped, pin_weights
+
+        out = Path(cfg.out)
+        save_text_side(model, out, meta=metrics)
+        if is_shipped(out):
+            pin_weights(out)  # the loader checks the pin of a shipped file, calibration included
+        if cfg.calibrate_image is not None and cfg.calibrate_data is not None:
+            metrics["conditioning"] = calibrate_conditioning(out, cfg.calibrate_image, cfg.calibrate_data,
+                                                             cfg.min_confidence_candidates, progress=progress)
+            save_text_side(model, out, meta=metrics)
+            if is_shipped(out):
+                pin_weights(out)
+    return model, metrics
+
+
+def calibrate_conditioning(text_weights: Path, image_weights: Path, val_dir: Path, candidates: list[float],
+                           max_false_refusal: float = 0.1, progress: bool = True) -> dict[str, Any]:
+    """Choose on val whether (and above which understanding confidence) the image model is given the
+    understood goal's canonical TRAIN wording instead of the instruction as worded.
+
+    Each candidate and the as-worded baseline are scored by peak-in-region on val's present samples
+    (every distinct (view, text) pair runs once); the best candidate is kept only if it beats the
+    baseline, and the refusal threshold is calibrated on val's peaks with it (false refusals <=
+    max_false_refusal, `train.threshold_from_peaks`). Returns the val figures and, when conditioning
+    wins, the settings `conditioning_for` reads (with the image weights' sha256)."""
+    from mapnav.robomap.dataset import GroundingDataset, load_shard, unpack_mask
+    from mapnav.robomap.grounder import RobomapGrounder
+    from mapnav.robomap.text import sha256_file
+    from mapnav.robomap.train import threshold_from_peaks
+
+    torch.set_num_threads(1)
+    g = RobomapGrounder(weights=image_weights, text_side=text_weights, conditioning=False, threads=1)
+    ds = GroundingDataset(Path(val_dir), "val")
+    understood = g.understanding.understand_many(list(ds.texts))
+    names = ["as_worded"] + [f"{c:g}" for c in candidates]
+    heard = {"as_worded": list(ds.texts)}
+    for c in candidates:
+        heard[f"{c:g}"] = [conditioning_text(u, t, c) for u, t in zip(understood, ds.texts)]
+    distinct = sorted({t for v in heard.values() for t in v})
+    emb = dict(zip(distinct, torch.from_numpy(g.text.encode(distinct, tokens=g.model.text_tokens))))
+    results: dict[str, list[tuple[bool, float, bool]]] = {n: [] for n in names}  # (present, peak value, hit)
+    t0 = time.perf_counter()
+    for si in range(len(ds.shards)):
+        lo = int(ds.offsets[si])
+        d = load_shard(ds.directory / ds.shards[si]["file"])
+        jobs = []  # (sample j, text)
+        for j in range(len(d["text"])):
+            tid = int(ds.text_ids[lo + j])
+            jobs += [(j, t) for t in dict.fromkeys(heard[n][tid] for n in names)]
+        out: dict[tuple[int, str], tuple[float, bool]] = {}
+        for b0 in range(0, len(jobs), 32):
+            batch = jobs[b0: b0 + 32]
+            rgb = d["rgb"][d["frame_index"][[j for j, _ in batch]]]
+            with torch.inference_mode():
+                img = torch.from_numpy(np.ascontiguousarray(rgb.transpose(0, 3, 1, 2)))
+                heat = g.model.heatmap(g.model(g.model.normalise(img), torch.stack([emb[t] for _, t in batch])))
+            flat = heat[:, 0].flatten(1)
+            peak, arg = flat.max(dim=1)
+            for k, (j, t) in enumerate(batch):
+                hit = bool(unpack_mask(d["eval_bits"][j]).reshape(-1)[int(arg[k])])
+                out[(j, t)] = (float(peak[k]), hit)
+        for j in range(len(d["text"])):
+            tid = int(ds.text_ids[lo + j])
+            present = str(d["relation"][j]) != "absent"
+            for n in names:
+                p, hit = out[(j, heard[n][tid])]
+                results[n].append((present, p, hit))
+        if progress:
+            print(f"conditioning calibration: shard {si + 1}/{len(ds.shards)}, {time.perf_counter() - t0:.0f} s",
+                  flush=True)
+    scores = {n: float(np.mean([h for pr, _, h in r if pr])) for n, r in results.items()}
+    report: dict[str, Any] = {"val_peak_in_region": scores, "val_samples": len(ds), "chosen": None,
+                              "seconds": round(time.perf_counter() - t0, 1)}
+    best = max(names[1:], key=lambda n: scores[n])
+    if scores[best] <= scores["as_worded"]:
+        return report  # not better on val: the image model keeps hearing the words as said
+    cal = threshold_from_peaks([p for pr, p, _ in results[best] if pr], [p for pr, p, _ in results[best] if not pr],
+                               max_false_refusal)
+    report.update(chosen=float(best), min_confidence=float(best), refuse_threshold=cal["refuse_threshold"],
+                  calibration=cal, image_sha256=sha256_file(Path(image_weights)), image_weights=Path(image_weights).name)
+    return report
+
+
+def read_understandings(model: TextSide, words: WordPieces, texts: list[str]) -> list:
+    """The heads' `Understanding` of each text: the likeliest relation and the likeliest referent of each
+    slot the relation uses; confidence = the smallest of those probabilities."""
+    from mapnav.grounding import Understanding
+
+    out = []
+    with torch.inference_mode():
+        for lo in range(0, len(texts), 512):
+            _, rel, ref = model(*words(texts[lo: lo + 512]))
+            p_rel, p_ref = rel.softmax(-1), ref.softmax(-1)
+            for i in range(len(rel)):
+                r = int(p_rel[i].argmax())
+                relation = RELATION_CLASSES[r]
+                conf = float(p_rel[i, r])
+                objects: list[str] = []
+                if relation != ABSENT:
+                    for s in range(RELATIONS[relation].arity):
+                        k = int(p_ref[i, s].argmax())
+                        conf = min(conf, float(p_ref[i, s, k]))
+                        objects.append(REFERENT_CLASSES[k])
+                out.append(Understanding(relation, tuple(objects), round(conf, 4)))
+    return out

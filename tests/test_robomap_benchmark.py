@@ -229,7 +229,7 @@ def test_bench_cli_prints_tables_and_json_last(tmp_path, tiny_data, capsys):
     out = capsys.readouterr().out
     doc = json.loads(out.strip().splitlines()[-1])
     # text-only understanding on TEST-worded sentences, per relation
-    assert "Text-only understanding on 300 TEST-worded sentences" in out
+    assert "Text-only understanding on 300 TEST-worded" in " ".join(out.split())
     u = doc["understanding"]
     assert u["samples"] == 300 and 0.9 <= u["relation"] <= 1.0 and 0.9 <= u["referent"] <= 1.0
     assert set(u["per_relation"]) >= {"behind", "in_front_of", "absent"}

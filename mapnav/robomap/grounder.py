@@ -38,7 +38,7 @@ class RobomapGrounder(Grounder):
 
         from mapnav.robomap.model import load_model
         from mapnav.robomap.text import TextEncoder
-        from mapnav.robomap.understanding import TextUnderstanding, conditioning_for
+        from mapnav.robomap.understanding import TextUnderstanding, WordPieces, conditioning_for
 
         weights = Path(weights) if weights is not None else SHIPPED_WEIGHTS
         if not weights.is_file():
@@ -48,7 +48,7 @@ class RobomapGrounder(Grounder):
         self.model, self.checkpoint = load_model(weights)
         self.text = text_encoder or TextEncoder()
         self._emb: dict[str, "torch.Tensor"] = {}
-        self.understanding = TextUnderstanding(text_side)
+        self.understanding = TextUnderstanding(text_side, words=WordPieces(self.text.model_dir))  # same MiniLM files
         # Set when the text side was calibrated with these image weights (see `conditioning_for`).
         self.conditioning = conditioning_for(self.understanding.doc, weights) if conditioning else None
 

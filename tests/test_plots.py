@@ -64,3 +64,25 @@ def test_plot_frames_the_episode_and_its_true_region(tmp_path):
     img = cv2.imread(str(out))
     assert img is not None and img.shape[0] > 300 and img.shape[1] > 300
     assert not list(out.parent.glob("*.tmp")) and not list(out.parent.glob(".*"))
+
+
+def test_a_ring_is_filled_with_its_hole_left_open():
+    """A room's walls are a polygon with a hole: the inside must not be drawn as obstacle."""
+    from shapely.geometry import Point
+
+    from mapnav.episodes.plots import _fill, _pyplot
+
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(2, 2), dpi=50)
+    try:
+        ax.set_position([0, 0, 1, 1])
+        ax.set_xlim(-2, 2)
+        ax.set_ylim(-2, 2)
+        ax.axis("off")
+        _fill(ax, Point(0, 0).buffer(2.0).difference(Point(0, 0).buffer(1.5)), color="0.35")
+        fig.canvas.draw()
+        px = np.asarray(fig.canvas.buffer_rgba())[..., :3]  # [100, 100, 3]
+        assert (px[50, 50] == 255).all()  # the hole: background
+        assert (px[50, 94] < 120).all()  # the ring: obstacle grey
+    finally:
+        plt.close(fig)

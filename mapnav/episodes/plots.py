@@ -25,11 +25,17 @@ def _pyplot():
 
 
 def _fill(ax, geom, **kw) -> None:
+    """Fill every polygon in `geom`, leaving its holes open (a room's walls are a ring, not a slab)."""
+    from matplotlib.patches import PathPatch
+    from matplotlib.path import Path as MplPath
+    from shapely.geometry.polygon import orient
+
     for g in getattr(geom, "geoms", [geom]):
         if g.is_empty or g.geom_type != "Polygon":
             continue
-        x, y = g.exterior.xy
-        ax.fill(x, y, **kw)
+        g = orient(g, 1.0)  # exterior counter-clockwise, holes clockwise: the fill rule cuts the holes out
+        rings = [MplPath(np.asarray(r.coords)[:, :2], closed=True) for r in (g.exterior, *g.interiors)]
+        ax.add_patch(PathPatch(MplPath.make_compound_path(*rings), **kw))
 
 
 def _outline(ax, geom, **kw) -> None:

@@ -208,7 +208,8 @@ def _load_builtin() -> None:
     # Importing the implementations registers them; kept lazy so `import mapnav` stays light.
     import importlib
 
-    for mod in ("mapnav.robomap.grounder", "mapnav.tasks.oracle"):
+    for mod in ("mapnav.robomap.grounder", "mapnav.robomap.composed", "mapnav.robomap.ground_stream",
+                "mapnav.tasks.oracle"):
         try:
             importlib.import_module(mod)
         except ModuleNotFoundError as exc:

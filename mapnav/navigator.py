@@ -398,7 +398,10 @@ class Navigator:
         heat = self.grounder.predict(frame, self._instruction)
         for o in self.observers:
             o.on_frame(frame, heat)
-        self.costmap.update(frame, heat.values)
+        ground = self.grounder.predict_ground(frame, self._instruction)  # None: project the image heatmap
+        self.costmap.update(frame, heat.values if ground is None else None)
+        if ground is not None:
+            self.costmap.fuse_ground(ground)
         self._last_ground_t = self.env.time
         if self._view_relative and self.costmap.anchored is None and heat.confidence > self._anchor_view[0]:
             # the most confident view before the goal is chosen is the one the goal will be anchored to

@@ -46,7 +46,7 @@ def _make(name: str, world, env) -> Grounder:
     return make_grounder(name)
 
 
-@pytest.mark.parametrize("name", ["robomap", "point", "oracle", "ahead"])
+@pytest.mark.parametrize("name", ["robomap", "point", "composed", "oracle", "ahead"])
 def test_every_grounder_keeps_the_contract(name, scene):
     world, env, frame = scene
     g = _make(name, world, env)
@@ -66,6 +66,7 @@ def test_every_grounder_keeps_the_contract(name, scene):
     assert isinstance(u, Understanding) and 0.0 <= u.confidence <= 1.0 and isinstance(u.describe(), str)
     ground = g.predict_ground(frame, INSTRUCTION)
     assert ground is None or (isinstance(ground, GroundHeatmap) and ground.values.ndim == 2)
+    assert g.predict_ground(View(rgb=frame.rgb), INSTRUCTION) is None  # no depth: the image heatmap is projected
     with pytest.raises(MapnavError, match="empty"):
         g.predict(frame, "   ")
 

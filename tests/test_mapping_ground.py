@@ -61,3 +61,19 @@ def test_lift_puts_a_floor_pixel_on_its_cell_and_object_pixels_on_their_surface(
     # the whole-image heatmap: observed floor cells and object cells are 1, the rest 0
     full = lifter.lift(np.ones(frame.shape, np.float32))
     assert ((full > 0) == (geo.floor_visible | (geo.object_hits > 0))).all()
+
+
+def test_costmap_fuses_a_ground_heatmap_where_its_cells_lie_in_the_world():
+    from mapnav.grounding import GroundHeatmap
+    from mapnav.mapping.costmap import CostMap
+
+    G = ground_frame(np.array([[0.0, 0.0, 1.0, 1.0], [-1.0, 0.0, 0.0, 2.0], [0.0, -1.0, 0.0, 0.9],
+                               [0.0, 0.0, 0.0, 1.0]]))  # camera at (1, 2) looking along +x
+    values = np.zeros((20, 20), np.float32)
+    values[10, 5] = 0.9  # x in [2.0, 2.2), y in [-1.0, -0.8) of the ground frame
+    cm = CostMap((-5.0, -5.0), (15.0, 15.0))
+    cm.fuse_ground(GroundHeatmap(values=values, cell_size=0.2, x_min=0.0, y_min=-2.0, T_world_ground=G))
+    i, j = np.unravel_index(int(np.argmax(cm.affordance)), cm.shape)
+    x, y = cm.cell_to_world(np.array([i, j]))
+    assert cm.affordance.max() == pytest.approx(0.9)
+    assert 3.0 <= x <= 3.2 and 1.0 <= y <= 1.2  # world = (1, 2) + ground (x, y)

@@ -1,13 +1,15 @@
 """`mapnav bench`: benchmarks. `mapnav bench grounding` scores RoboMAP on the held-out grounding set.
 
   mapnav bench grounding [--data DIR] [--weights FILE] [--ablation RUNS_DIR] [--json] [--max-samples N]
-                         [--wording train]
+                         [--wording train] [--ground robomap,point,composed,robomap-ground]
 
 Without --data the held-out set (unseen world seeds x unseen phrasings, the settings of
 data/grounding-bench) is generated once into $MAPNAV_CACHE or ~/.cache/mapnav/bench-grounding-v1.
 Without --weights the shipped model is scored. --ablation scores every run under RUNS_DIR
 (final.safetensors, else last.safetensors with a note). --json prints every figure as one JSON
-object on the last line of stdout. Other benchmarks join the same `bench` sub-app.
+object on the last line of stdout. --ground adds the ground benchmark (mapnav.benchmarks.ground): where
+on the floor each named grounder's ground heatmap peaks, scored against the spec's whole region, per
+relation, with the oracle's projected image region beside it. Other benchmarks join the same `bench` sub-app.
 """
 
 from __future__ import annotations
@@ -149,6 +151,26 @@ def _relation_table(m: dict, title: str):
     return t
 
 
+def _ground_table(gm: dict, title: str):
+    from rich.table import Table
+
+    t = Table(title=title)
+    names = list(gm["grounders"])
+    t.add_column("relation", no_wrap=True)
+    for n in names:
+        t.add_column(f"{n} %", justify="right")
+    rels = sorted({r for g in gm["grounders"].values() for r in g["per_relation"]})
+    for rel in rels:
+        t.add_row(rel, *[_pct(gm["grounders"][n]["per_relation"].get(rel, {}).get("peak_in_region")) for n in names])
+    t.add_row("overall (present)", *[_pct(gm["grounders"][n]["overall"]["peak_in_region"]) for n in names],
+              style="bold")
+    t.add_row("refusal acc (absent)", *[_pct(gm["grounders"][n]["absent"]["refusal_acc"]) for n in names],
+              style="italic")
+    t.add_row("false refusals (present)", *[_pct(gm["grounders"][n]["overall"]["false_refusal"]) for n in names],
+              style="italic")
+    return t
+
+
 def _ablation_table(rows: list[dict]):
     from rich.table import Table
 
@@ -211,6 +233,9 @@ def grounding_cmd(
     text_samples: int = typer.Option(2000, "--text-samples", min=1, help="TEST-worded sentences for the "
                                      "text-only understanding table"),
     threads: int = typer.Option(2, min=1, help="torch threads for scoring (1 is faster on a crowded CPU)"),
+    ground: str = typer.Option("", "--ground", help="comma list of grounders for the ground benchmark (e.g. "
+                               "robomap,point,composed,robomap-ground; the oracle row is always added); "
+                               "'' skips it"),
 ) -> None:
     """Peak-in-region, heatmap mass and refusal accuracy per relation, ablation rows, and timing."""
     import contextlib
@@ -262,6 +287,27 @@ def grounding_cmd(
         console.print(f"refusal threshold {threshold:.2f} ({source}); accuracy (present peak hits + absent "
                       f"refusals) {_pct(metrics['accuracy'])} % of {metrics['samples']} samples")
         console.print(_timing_table(tm))
+    if ground:
+        from mapnav.benchmarks.ground import ROBOMAP_ROWS, evaluate_ground, projected, robomap_rows
+        from mapnav.grounding import make_grounder
+
+        names = [n.strip() for n in ground.split(",") if n.strip()]
+        kw = {} if weights is None else {"weights": weights_path}
+        fns = {}
+        if set(names) <= set(ROBOMAP_ROWS):  # one image model, each heatmap computed once for every row
+            base = make_grounder("robomap", **kw)
+            extra = {n: make_grounder(n, **kw, text_encoder=base.text) for n in ("composed", "robomap-ground")
+                     if n in names}
+            rows = robomap_rows(base, extra.get("composed"), extra.get("robomap-ground"))
+            fns = {n: rows[n] for n in names}
+        else:
+            for name in names:
+                g = make_grounder(name, **kw)
+                fns[name] = (projected(g), g.refuse_threshold)
+        gm = evaluate_ground(fns, data, split=split, max_samples=max_samples, progress=True)
+        result["ground"] = gm
+        console.print(_ground_table(gm, f"ground benchmark: argmax of the ground heatmap in the spec's region "
+                                        f"({gm['samples']} samples, {gm['views']} views of {data})"))
     if ablation is not None:
         rows = bm.ablation_table(bm.run_dirs_under(ablation), data_dir=data, max_samples=max_samples,
                                  text_encoder=encoder, repeats=max(5, repeats // 2), progress=True)

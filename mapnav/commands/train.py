@@ -26,7 +26,8 @@ def register(app: typer.Typer) -> None:
         fusion: str = typer.Option(None, help="override the text fusion: film, attention, film_attention"),
         steps: int = typer.Option(None, help="override the number of steps"),
     ) -> None:
-        """Train the RoboMAP grounding model (or, for a `kind: text` config, its text side)."""
+        """Train the RoboMAP grounding model (or, for a `kind: text` config, its text side; for a
+        `kind: ground_stream` config, its ground-plane relation stream)."""
         import json
 
         from mapnav.robomap.train import config_kind, load_train_config, train
@@ -39,6 +40,15 @@ def register(app: typer.Typer) -> None:
             typer.echo(json.dumps({"out": str(tcfg.out), "seconds": metrics["seconds"],
                                    "val_relation": metrics["val"]["relation"],
                                    "val_referent": metrics["val"]["referent"], "history": metrics["history"]}))
+            return
+
+        if config_kind(config) == "ground_stream":
+            from mapnav.robomap.ground_train import load_stream_config, train_stream
+
+            scfg = load_stream_config(config, out=out, steps=steps)
+            metrics = train_stream(scfg)
+            typer.echo(json.dumps({"out": str(scfg.out), "best_step": metrics["best_step"], "val": metrics["val"],
+                                   "timing": metrics["timing"]}))
             return
 
         cfg = load_train_config(config, out=out, model=model, decoder=decoder, loss=loss, fusion=fusion, steps=steps)

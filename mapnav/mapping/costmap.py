@@ -304,6 +304,36 @@ class CostMap:
             old = self._observed or box
             self._observed = (min(old[0], box[0]), max(old[1], box[1]), min(old[2], box[2]), max(old[3], box[3]))
 
+    def fuse_ground(self, ground) -> None:
+        """Fold a grounder's own ground heatmap (a `GroundHeatmap`: a grid in the view's ground frame) into
+        the affordance layer: every map cell whose centre falls in the grid takes that grid cell's value,
+        weighted by its range from the camera as a frame's splat is (cells the camera cannot see count too:
+        the grounder has reasoned about them)."""
+        vals = np.asarray(ground.values, dtype=np.float32)
+        rows, cols = vals.shape
+        cs = float(ground.cell_size)
+        T = np.asarray(ground.T_world_ground, dtype=np.float64)
+        corners_g = np.array([[ground.x_min, ground.y_min], [ground.x_min + rows * cs, ground.y_min],
+                              [ground.x_min, ground.y_min + cols * cs],
+                              [ground.x_min + rows * cs, ground.y_min + cols * cs]])
+        corners_w = corners_g @ T[:2, :2].T + T[:2, 3]
+        lo = np.maximum(self.world_to_cell(corners_w.min(axis=0)), 0)
+        hi = np.minimum(self.world_to_cell(corners_w.max(axis=0)) + 1, self.shape)
+        if (hi <= lo).any():
+            return
+        win = (slice(int(lo[0]), int(hi[0])), slice(int(lo[1]), int(hi[1])))
+        ii, jj = np.mgrid[win]
+        xy_w = self.cell_to_world(np.stack([ii.ravel(), jj.ravel()], axis=1))  # [M, 2]
+        g = (xy_w - T[:2, 3]) @ T[:2, :2]  # [M, 2] ground frame
+        gi = np.floor((g[:, 0] - ground.x_min) / cs).astype(np.intp)
+        gj = np.floor((g[:, 1] - ground.y_min) / cs).astype(np.intp)
+        inside = (gi >= 0) & (gi < rows) & (gj >= 0) & (gj < cols)
+        heat = np.zeros(len(g), dtype=np.float32)
+        heat[inside] = vals[gi[inside], gj[inside]]
+        r = np.hypot(g[:, 0], g[:, 1])
+        weight = np.where(inside, 1.0 / (1.0 + (r / self.config.affordance_range_scale) ** 2), 0.0)
+        self.fuse_affordance(heat.reshape(ii.shape), weight.reshape(ii.shape).astype(np.float32), win)
+
     def reset_affordance(self) -> None:
         """Forget the affordance layer (a new instruction); the obstacle layer stays."""
         self._heat_sum[:] = 0

@@ -79,7 +79,8 @@ class TrainConfig(BaseModel):
         return v
 
 
-CONFIG_KINDS = ("grounding", "text")  # `kind:` in a training config: the image model, or the text side
+CONFIG_KINDS = ("grounding", "text", "ground_stream")  # `kind:` in a training config: the image model, the
+# text side, or the ground-plane relation stream (mapnav.robomap.ground_train)
 
 
 def _read_config(path: Path) -> tuple[dict, Any]:

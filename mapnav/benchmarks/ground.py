@@ -1,0 +1,184 @@
+"""The ground benchmark: where on the floor each grounder puts the goal, scored against the spec's region.
+
+For every held-out view of the benchmark set (shards with view geometry and ground labels, see
+mapnav.robomap.dataset) and every grounder, the ground heatmap on the view's ground grid
+(`mapnav.mapping.ground.GROUND_GRID`) is:
+- `predict_ground(view, instruction)` when the grounder offers one (a ground-plane grounder);
+- else its image heatmap lifted as the navigator's affordance layer does (floor cells look their
+  centre up in the image, object pixels land on the surface they show: `mapping.ground.Lifter`).
+The oracle row lifts the label's own image mask (the spec's visible region and anchor-object pixels):
+the ceiling of any grounder that only projects what the image shows.
+
+Scores, per relation and overall:
+    peak_in_region = mean_i [ argmax G_i lies within one cell (3 x 3) of a region cell ]
+The region is where the robot's centre may stand (clear of obstacles by the robot's radius); one cell
+(0.2 m) of tolerance lets a peak on the surface of the object an "at" names count, as the navigator
+then stands off it by its radius. The region is the whole region, seen or not: the floor behind an
+object counts even though the camera cannot see it.
+    refusal_acc (absent samples) = mean_i [ max G_i < threshold ];  false_refusal (present) likewise.
+"""
+
+from __future__ import annotations
+
+import time
+from collections import defaultdict
+from pathlib import Path
+from typing import Any, Callable
+
+import numpy as np
+
+from mapnav.errors import MapnavError
+
+ABSENT = "absent"
+ROBOMAP_ROWS = ("robomap", "point", "composed", "robomap-ground")  # the rows `robomap_rows` builds
+GroundFn = Callable[[Any, str], np.ndarray]  # (view sample, instruction) -> float32 [rows, cols]
+
+
+class ViewSample:
+    """One benchmark view: rgb, geometry, its lifter (built once, shared by every grounder) and label mask."""
+
+    def __init__(self, rgb: np.ndarray, depth: np.ndarray, K: np.ndarray, T_world_cam: np.ndarray) -> None:
+        from mapnav.mapping.ground import Lifter, ViewGeometry
+
+        self.rgb = rgb
+        self.geometry = ViewGeometry(np.asarray(depth, dtype=np.float32), np.asarray(K, dtype=np.float64),
+                                     np.asarray(T_world_cam, dtype=np.float64))
+        self.lifter = Lifter(self.geometry)
+
+    def view(self):
+        """The grounding contract's View of this sample (rgb with depth, K and pose)."""
+        from mapnav.grounding import View
+
+        g = self.geometry
+        return View(rgb=self.rgb, depth=g.depth, K=g.K, T_world_cam=g.T_world_cam)
+
+
+def projected(grounder) -> GroundFn:
+    """A grounder's ground heatmap as the navigator gets it: predict_ground if offered, else the lifted
+    image heatmap."""
+
+    def run(sample: ViewSample, text: str) -> np.ndarray:
+        ground = grounder.predict_ground(sample.view(), text)
+        if ground is not None:
+            return np.asarray(ground.values, dtype=np.float32)
+        return sample.lifter.lift(np.asarray(grounder.predict(sample.view(), text).values, dtype=np.float32))
+
+    return run
+
+
+def robomap_rows(base, composed=None, stream=None) -> dict[str, tuple[GroundFn, float]]:
+    """The robomap, point, composed and robomap-ground rows over one image model (`base`, a
+    RobomapGrounder): each (view, text) heatmap is computed once and shared by the rows, which build
+    their ground heatmaps exactly as their grounders' predict_ground does (`ground_from_heatmaps`)."""
+    from mapnav.robomap.synthesis import point_heatmap
+
+    memo: dict[tuple[int, str], np.ndarray] = {}
+
+    def heat(sample: ViewSample, text: str) -> np.ndarray:
+        key = (id(sample), text)
+        if key not in memo:
+            if len(memo) > 256:
+                memo.clear()
+            memo[key] = np.asarray(base.predict(sample.view(), text).values, dtype=np.float32)
+        return memo[key]
+
+    def robomap(sample, text):
+        return sample.lifter.lift(heat(sample, text))
+
+    def point(sample, text):
+        h = heat(sample, text)
+        v, u = np.unravel_index(int(np.argmax(h)), h.shape)
+        return sample.lifter.lift(point_heatmap(np.array([[u + 0.5, v + 0.5]]), h.shape) * float(h.max()))
+
+    rows = {"robomap": (robomap, base.refuse_threshold), "point": (point, base.refuse_threshold)}
+    for name, g in (("composed", composed), ("robomap-ground", stream)):
+        if g is not None:
+            def run(sample, text, g=g):
+                from mapnav.robomap.ground_stream import object_text
+
+                return g.ground_from_heatmaps(sample.lifter, heat(sample, text), g.spec_for(text),
+                                              lambda cat: heat(sample, object_text(cat)))
+            rows[name] = (run, g.refuse_threshold)
+    return rows
+
+
+def hit(values: np.ndarray, region: np.ndarray) -> bool:
+    """Whether the argmax of values [rows, cols] lies within one cell (3 x 3) of a True cell of region."""
+    i, j = np.unravel_index(int(np.argmax(values)), values.shape)
+    return bool(region[max(i - 1, 0): i + 2, max(j - 1, 0): j + 2].any())
+
+
+def _summary(rows: dict[str, list[tuple[float, float]]], threshold: float) -> dict[str, Any]:
+    """rows: relation -> [(hit, peak value)] -> per-relation and overall figures."""
+    per: dict[str, dict[str, float]] = {}
+    present: list[tuple[float, float]] = []
+    for rel in sorted(r for r in rows if r != ABSENT):
+        a = np.asarray(rows[rel], dtype=np.float64)
+        present += rows[rel]
+        per[rel] = {"n": int(len(a)), "peak_in_region": float(a[:, 0].mean()),
+                    "false_refusal": float((a[:, 1] < threshold).mean())}
+    p = np.asarray(present, dtype=np.float64).reshape(-1, 2)
+    ab = np.asarray(rows.get(ABSENT, []), dtype=np.float64).reshape(-1, 2)
+    nan = float("nan")
+    return {
+        "threshold": float(threshold),
+        "overall": {"n": int(len(p)), "peak_in_region": float(p[:, 0].mean()) if len(p) else nan,
+                    "false_refusal": float((p[:, 1] < threshold).mean()) if len(p) else nan,
+                    "relation_min_peak_in_region": min((v["peak_in_region"] for v in per.values()), default=nan)},
+        "absent": {"n": int(len(ab)), "refusal_acc": float((ab[:, 1] < threshold).mean()) if len(ab) else nan},
+        "per_relation": per,
+    }
+
+
+def evaluate_ground(grounders: dict[str, tuple[GroundFn, float]], data_dir: str | Path, split: str = "val",
+                    max_samples: int | None = None, oracle: bool = True, progress: bool = False) -> dict[str, Any]:
+    """Score every grounder (name -> (ground fn, refusal threshold)) on the shards in data_dir.
+
+    `oracle` adds the "oracle (projected)" row: the label's image mask lifted like any image heatmap.
+    Returns {"grounders": {name: summary}, "samples", "views", "seconds", "data", "split"}.
+    """
+    from mapnav.robomap.benchmark import _progress_bar, _select
+    from mapnav.robomap.dataset import VIEW_ARRAYS, GroundingDataset, load_shard, unpack_ground, unpack_mask
+    from mapnav.robomap.synthesis import mask_heatmap
+
+    ds = GroundingDataset(Path(data_dir), split)
+    chosen = _select(len(ds), max_samples)
+    names = list(grounders) + (["oracle (projected)"] if oracle else [])
+    rows: dict[str, dict[str, list]] = {n: defaultdict(list) for n in names}
+    views = 0
+    t0 = time.perf_counter()
+    bar = _progress_bar(progress, len(chosen))
+    try:
+        for si in range(len(ds.shards)):
+            lo, hi = int(ds.offsets[si]), int(ds.offsets[si + 1])
+            local = chosen[(chosen >= lo) & (chosen < hi)] - lo
+            if not len(local):
+                continue
+            d = load_shard(ds.directory / ds.shards[si]["file"])
+            if any(k not in d for k in (*VIEW_ARRAYS, "ground_bits")):
+                raise MapnavError(f"{ds.shards[si]['file']} in {data_dir} has no view geometry or ground labels: "
+                                  f"regenerate it with this version of `mapnav datagen`")
+            cache: dict[int, ViewSample] = {}
+            for j in local:
+                f = int(d["frame_index"][j])
+                if f not in cache:
+                    cache = {f: ViewSample(d["rgb"][f], d["depth"][f], d["K"][f], d["T_world_cam"][f])}
+                    views += 1
+                sample = cache[f]
+                rel, text = str(d["relation"][j]), str(d["text"][j])
+                region = unpack_ground(d["ground_bits"][j])
+                for name, (fn, _) in grounders.items():
+                    values = fn(sample, text)
+                    rows[name][rel].append((hit(values, region) if rel != ABSENT else 0.0, float(values.max())))
+                if oracle:
+                    values = sample.lifter.lift(mask_heatmap(unpack_mask(d["eval_bits"][j]), 1.5))
+                    rows["oracle (projected)"][rel].append((hit(values, region) if rel != ABSENT else 0.0,
+                                                            float(values.max())))
+                if bar is not None:
+                    bar[0].advance(bar[1], 1)
+    finally:
+        if bar is not None:
+            bar[0].stop()
+    thresholds = {n: grounders[n][1] for n in grounders} | ({"oracle (projected)": 0.5} if oracle else {})
+    return {"grounders": {n: _summary(rows[n], thresholds[n]) for n in names}, "samples": int(len(chosen)),
+            "views": views, "seconds": round(time.perf_counter() - t0, 2), "data": str(data_dir), "split": split}

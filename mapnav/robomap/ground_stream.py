@@ -1,0 +1,244 @@
+"""The ground-plane relation stream: the goal region predicted on the view's ground grid.
+
+Why on the ground: in the image "behind the chair" and "left of the chair" change shape with range
+and bearing; on the robot-frame ground grid (`mapnav.mapping.ground`) "behind" is the floor beyond the
+chair along the line of sight and "between" the gap joining two footprints, wherever they stand. A
+small translation-equivariant network learns that from little data, and the navigator needs the answer
+on the ground anyway.
+
+Inputs, all on GROUND_GRID [rows, cols] (the frozen image model supplies what it sees):
+- the image model's heatmap of the instruction, lifted (`Lifter.lift`);
+- its heatmaps of the named objects ("go to the chair"; slots A and B, B empty for one-object
+  relations), lifted;
+- the view's geometry: floor cells seen, object-surface hits (log1p);
+- coordinates: forward and left position, and the bearing of each cell from the camera (cos, sin).
+Conditioning: the relation (the 11 spec relations, or unknown) and the `along` distance, from what the
+grounder understood (`Understanding`); FiLM on every block.
+
+Output: logits [rows, cols]; `ground_values` turns them into a heatmap whose shape is the spatial
+softmax (scaled to peak 1) and whose height is the image model's confidence (its instruction heatmap's
+peak), so the refusal threshold calibrated for the image model keeps its meaning.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+
+import numpy as np
+import torch
+from torch import nn
+
+from mapnav.grounding import GroundHeatmap, as_view, register_grounder
+from mapnav.mapping.ground import GROUND_GRID, GroundGrid, Lifter
+from mapnav.robomap.grounder import RobomapGrounder
+from mapnav.tasks.spec import RELATIONS
+
+STREAM_RELATIONS = tuple(RELATIONS) + ("unknown",)  # conditioning classes
+UNKNOWN_INDEX = len(STREAM_RELATIONS) - 1
+OBJECT_TEMPLATE = "go to the {noun}"  # a TRAIN template: what the image model is asked to find an object by
+IN_CHANNELS = 9  # instruction, object A, object B, floor seen, object hits, x, y, cos bearing, sin bearing
+STREAM_FORMAT = "mapnav-ground-stream"
+
+
+@dataclass(frozen=True)
+class StreamConfig:
+    width: int = 32  # channels at 1/2 resolution; 2x at 1/4
+    blocks: int = 2  # residual blocks per resolution
+    dilations: tuple[int, ...] = (1, 2, 4)  # of the 1/4-resolution blocks (receptive field for "between")
+
+
+def object_text(category: str) -> str:
+    """The instruction the image model is asked for an object's heatmap with."""
+    from mapnav.sim.categories import CATEGORIES
+
+    return OBJECT_TEMPLATE.format(noun=CATEGORIES[category].noun)
+
+
+def relation_index(relation: str | None) -> int:
+    return STREAM_RELATIONS.index(relation) if relation in RELATIONS else UNKNOWN_INDEX
+
+
+def coordinate_channels(grid: GroundGrid = GROUND_GRID) -> np.ndarray:
+    """float32 [4, rows, cols]: x / extent, y / extent, cos and sin of the bearing from the camera."""
+    x, y = np.broadcast_arrays(*grid.centres())
+    ext_x = grid.x_min + grid.rows * grid.cell_size
+    ext_y = max(abs(grid.y_min), abs(grid.y_min + grid.cols * grid.cell_size))
+    b = np.arctan2(y, x)
+    return np.stack([x / ext_x, y / ext_y, np.cos(b), np.sin(b)]).astype(np.float32)
+
+
+def stream_inputs(lifter: Lifter, instruction_heat: np.ndarray, object_heats: list[np.ndarray]) -> np.ndarray:
+    """float32 [IN_CHANNELS, rows, cols] for one view and instruction (image heatmaps at the view's size)."""
+    grid = lifter.grid
+    geo = lifter.geometry()
+    lifted = [lifter.lift(instruction_heat)]
+    for k in range(2):
+        lifted.append(lifter.lift(object_heats[k]) if k < len(object_heats) else np.zeros(grid.shape, np.float32))
+    return np.concatenate([np.stack(lifted), geo.floor_visible[None].astype(np.float32),
+                           np.log1p(geo.object_hits)[None].astype(np.float32), coordinate_channels(grid)])
+
+
+class _Block(nn.Module):
+    def __init__(self, ch: int, cond: int, dilation: int = 1) -> None:
+        super().__init__()
+        self.conv1 = nn.Conv2d(ch, ch, 3, padding=dilation, dilation=dilation)
+        self.norm1 = nn.GroupNorm(8, ch)
+        self.conv2 = nn.Conv2d(ch, ch, 3, padding=1)
+        self.norm2 = nn.GroupNorm(8, ch)
+        self.film = nn.Linear(cond, 2 * ch)
+        nn.init.zeros_(self.film.weight)
+        nn.init.zeros_(self.film.bias)
+
+    def forward(self, x: torch.Tensor, c: torch.Tensor) -> torch.Tensor:
+        gamma, beta = self.film(c)[:, :, None, None].chunk(2, dim=1)  # [B, ch, 1, 1] each
+        h = nn.functional.gelu(self.norm1(self.conv1(x)))
+        h = h * (1 + gamma) + beta
+        h = self.norm2(self.conv2(h))
+        return nn.functional.gelu(x + h)
+
+
+class RelationStream(nn.Module):
+    """[B, IN_CHANNELS, rows, cols] + relation [B] + distance [B] -> logits [B, rows, cols] (a small U-Net)."""
+
+    def __init__(self, config: StreamConfig = StreamConfig()) -> None:
+        super().__init__()
+        self.config = config
+        w, cond = config.width, 64
+        self.relation = nn.Embedding(len(STREAM_RELATIONS), cond)
+        self.distance = nn.Linear(2, cond)  # (distance / 5 m, has distance)
+        self.stem = nn.Sequential(nn.Conv2d(IN_CHANNELS, w, 3, stride=2, padding=1), nn.GELU())  # 1/2
+        self.high = nn.ModuleList(_Block(w, cond) for _ in range(config.blocks))
+        self.down = nn.Sequential(nn.Conv2d(w, 2 * w, 3, stride=2, padding=1), nn.GELU())  # 1/4
+        self.low = nn.ModuleList(_Block(2 * w, cond, d) for d in config.dilations)
+        self.up = nn.Conv2d(2 * w, w, 1)
+        self.merge = _Block(w, cond)
+        self.head = nn.Conv2d(w, 1, 1)
+
+    def forward(self, x: torch.Tensor, relation: torch.Tensor, distance: torch.Tensor) -> torch.Tensor:
+        d = torch.stack([distance / 5.0, (distance > 0).to(distance.dtype)], dim=1)  # [B, 2]
+        c = nn.functional.gelu(self.relation(relation) + self.distance(d))  # [B, 64]
+        h = self.stem(x)  # [B, w, R/2, C/2]
+        for blk in self.high:
+            h = blk(h, c)
+        skip = h
+        h = self.down(h)  # [B, 2w, R/4, C/4]
+        for blk in self.low:
+            h = blk(h, c)
+        h = nn.functional.interpolate(self.up(h), size=skip.shape[-2:], mode="bilinear", align_corners=False)
+        h = self.merge(h + skip, c)
+        logits = self.head(h)  # [B, 1, R/2, C/2]
+        return nn.functional.interpolate(logits, size=x.shape[-2:], mode="bilinear", align_corners=False)[:, 0]
+
+
+def ground_values(logits: torch.Tensor, confidence: torch.Tensor) -> torch.Tensor:
+    """logits [B, rows, cols], confidence [B] -> heatmap [B, rows, cols] in [0, 1], peak = confidence."""
+    flat = logits.flatten(1).float()
+    p = torch.softmax(flat, dim=1)
+    p = p / p.max(dim=1, keepdim=True).values
+    return (p * confidence[:, None].float()).view_as(logits)
+
+
+def region_loss(logits: torch.Tensor, region: torch.Tensor) -> torch.Tensor:
+    """Spatial softmax cross-entropy against the region (target uniform over its cells): logits, region
+    [B, rows, cols] (region bool, at least one cell each)."""
+    flat = logits.flatten(1).float()
+    target = region.flatten(1).float()
+    target = target / target.sum(dim=1, keepdim=True)
+    return -(target * torch.log_softmax(flat, dim=1)).sum(dim=1).mean()
+
+
+def save_stream(stream: RelationStream, path, meta: dict) -> None:
+    """fp16 safetensors + a JSON sidecar (format, config, meta)."""
+    import json
+    from pathlib import Path
+
+    from safetensors.torch import save_file
+
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tensors = {k: v.detach().to(torch.float16).contiguous() for k, v in stream.state_dict().items()}
+    tmp = path.with_name(f".{path.name}.tmp")
+    save_file(tensors, str(tmp))
+    tmp.replace(path)
+    doc = {"format": STREAM_FORMAT, "version": 1, "config": asdict(stream.config), "meta": meta}
+    path.with_suffix(".json").write_text(json.dumps(doc, indent=2, default=float))
+
+
+def load_stream(path) -> tuple[RelationStream, dict]:
+    import json
+    from pathlib import Path
+
+    from mapnav.errors import MapnavError
+    from mapnav.robomap.model import read_safetensors
+
+    path = Path(path)
+    side = path.with_suffix(".json")
+    if not path.is_file() or not side.is_file():
+        raise MapnavError(f"ground-stream weights not found at {path} (with {side.name} beside it)")
+    doc = json.loads(side.read_text())
+    if doc.get("format") != STREAM_FORMAT:
+        raise MapnavError(f"{side} is not a {STREAM_FORMAT} checkpoint")
+    cfg = doc["config"]
+    stream = RelationStream(StreamConfig(width=int(cfg["width"]), blocks=int(cfg["blocks"]),
+                                         dilations=tuple(int(d) for d in cfg["dilations"])))
+    state = read_safetensors(path)
+    try:
+        stream.load_state_dict({k: v.float() for k, v in state.items()})
+    except RuntimeError as exc:
+        raise MapnavError(f"{path} does not match its ground-stream config: {str(exc).splitlines()[0]}") from None
+    stream.eval()
+    return stream, doc
+
+
+@register_grounder("robomap-ground")
+class RobomapGroundGrounder(RobomapGrounder):
+    """RoboMAP with the ground-plane relation stream: `predict_ground` for views with depth (a plain
+    image gets None, and the navigator projects the image heatmap, as for robomap)."""
+
+    name = "robomap-ground"
+
+    def __init__(self, weights=None, stream_weights=None, threads: int = 2, text_encoder=None) -> None:
+        from pathlib import Path
+
+        from mapnav.robomap.ground_train import SHIPPED_STREAM
+
+        super().__init__(weights=weights, threads=threads, text_encoder=text_encoder)
+        self.stream, self.stream_doc = load_stream(Path(stream_weights) if stream_weights else SHIPPED_STREAM)
+
+    def spec_for(self, instruction: str):
+        from mapnav.robomap.composed import understood_spec
+
+        return understood_spec(self, instruction)
+
+    def ground_from_heatmaps(self, lifter: Lifter, instruction_heat: np.ndarray, spec, object_heat) -> np.ndarray:
+        """float32 [rows, cols]: the stream's ground heatmap from the view's image heatmaps
+        (object_heat(category) -> the image heatmap of that object)."""
+        from mapnav.tasks.spec import ROOM, category_of
+
+        cats = [] if spec is None else [c for c in (category_of(n) for n in spec.objects if n != ROOM) if c]
+        x = stream_inputs(lifter, instruction_heat, [object_heat(c) for c in cats[:2]])
+        rel = relation_index(None if spec is None else spec.relation)
+        dist = float(spec.distance or 0.0) if spec is not None else 0.0
+        with torch.inference_mode():
+            logits = self.stream(torch.from_numpy(x)[None], torch.tensor([rel]), torch.tensor([dist]))
+            values = ground_values(logits, torch.tensor([float(instruction_heat.max())]))[0]
+        return values.numpy().astype(np.float32)
+
+    def predict_ground(self, view, instruction: str) -> GroundHeatmap | None:
+        view = as_view(view)
+        if view.depth is None:
+            return None
+        from mapnav.mapping.ground import ViewGeometry
+
+        lifter = Lifter(ViewGeometry(np.asarray(view.depth, np.float32), np.asarray(view.K, np.float64),
+                                     np.asarray(view.T_world_cam, np.float64)))
+        values = self.ground_from_heatmaps(lifter, self.predict(view, instruction).values, self.spec_for(instruction),
+                                           lambda cat: self.predict(view, object_text(cat)).values)
+        g = lifter.grid
+        return GroundHeatmap(values=values, cell_size=g.cell_size, x_min=g.x_min, y_min=g.y_min,
+                             T_world_ground=lifter.T_world_ground)
+
+
+__all__ = ["IN_CHANNELS", "RelationStream", "RobomapGroundGrounder", "STREAM_RELATIONS", "StreamConfig", "coordinate_channels",
+           "ground_values", "load_stream", "object_text", "region_loss", "relation_index", "save_stream",
+           "stream_inputs"]

@@ -1,0 +1,301 @@
+"""Training the ground-plane relation stream (`mapnav train configs/train/ground-stream.yaml`).
+
+The image model stays frozen. Once per data set, `precompute` runs it over every present sample (the
+instruction's heatmap) and every (frame, named object) pair (the object's heatmap), batched, lifts the
+heatmaps onto the view's ground grid and stores them as uint8 beside the frames' ground geometry and
+the ground labels (OUT/features/<split>.npz). Training then only runs the small grid network, on
+batches of stored grids: minutes on two cores.
+
+Recipe: AdamW, warm-up then cosine decay, spatial softmax cross-entropy against the spec's whole
+region; the relation conditioning is replaced by "unknown" in `unknown_rate` of the samples so that the
+stream also works when nothing is understood. bf16 autocast when `bf16` (measured per run: both step
+times go in metrics). Validation: ground peak-in-region (mapnav.benchmarks.ground.hit) on the val
+features; the best val checkpoint is the final one.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+from pathlib import Path
+import numpy as np
+import torch
+from pydantic import BaseModel, ConfigDict, Field
+
+from mapnav.errors import MapnavError
+
+SHIPPED_STREAM = Path(__file__).parent / "weights" / "robomap-ground-stream.safetensors"
+
+
+class StreamTrainConfig(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    train_data: Path
+    val_data: Path
+    image_weights: Path | None = None  # the frozen image model (None: the shipped one)
+    width: int = Field(32, ge=8)
+    blocks: int = Field(2, ge=1)
+    dilations: tuple[int, ...] = (1, 2, 4)
+    steps: int = Field(1500, ge=1)
+    batch_size: int = Field(32, ge=1)
+    lr: float = 2e-3
+    warmup_steps: int = 100
+    weight_decay: float = 0.05
+    unknown_rate: float = Field(0.15, ge=0.0, le=1.0)
+    bf16: bool = True
+    threads: int = Field(2, ge=1)  # torch threads (1 on an oversubscribed machine: 2 spin against each other)
+    seed: int = 0
+    val_every: int = 250
+    out: Path = Path("runs/ground-stream")
+    ship: Path | None = None
+
+
+def load_stream_config(path: Path, **overrides) -> StreamTrainConfig:
+    """Read and validate a `kind: ground_stream` training config (file, line and field in every error)."""
+    from mapnav.robomap.train import validated_config
+
+    return validated_config(path, StreamTrainConfig, overrides, kind="ground_stream")
+
+
+# --- precomputed grids ----------------------------------------------------------------------------
+
+def _understood(spec_json: str) -> tuple[int, float, list[str]]:
+    """(relation index, along distance or 0, object categories) of a stored spec."""
+    from mapnav.robomap.ground_stream import relation_index
+    from mapnav.tasks.spec import GoalSpec, category_of
+
+    spec = GoalSpec.model_validate_json(spec_json)
+    cats = [c for c in (category_of(n) for n in spec.objects) if c is not None]
+    return relation_index(spec.relation), float(spec.distance or 0.0), cats
+
+
+class ImageHeatmaps:
+    """The frozen image model, batched: (rgb [B, 224, 224, 3], texts) -> heatmaps float32 [B, 224, 224]."""
+
+    def __init__(self, weights: Path | None = None, batch: int = 32, threads: int = 2) -> None:
+        from mapnav.robomap.grounder import RobomapGrounder
+
+        self.grounder = RobomapGrounder(weights=weights, threads=threads)
+        self.batch = batch
+        self._emb: dict[str, torch.Tensor] = {}
+
+    def embed(self, texts: list[str]) -> None:
+        new = sorted({t for t in texts if t not in self._emb})
+        if new:
+            g = self.grounder
+            vecs = g.text.encode(new, tokens=g.model.text_tokens)
+            self._emb.update({t: torch.from_numpy(vecs[k]) for k, t in enumerate(new)})
+
+    def __call__(self, rgb: np.ndarray, texts: list[str]) -> np.ndarray:
+        model = self.grounder.model
+        self.embed(texts)
+        out = []
+        with torch.inference_mode():
+            for b in range(0, len(texts), self.batch):
+                img = torch.from_numpy(np.ascontiguousarray(rgb[b:b + self.batch].transpose(0, 3, 1, 2)))
+                t = torch.stack([self._emb[x] for x in texts[b:b + self.batch]])
+                out.append(model.heatmap(model(model.normalise(img), t))[:, 0].numpy())
+        return np.concatenate(out) if out else np.zeros((0, 224, 224), np.float32)
+
+
+def precompute(data_dir: Path, split: str, heatmaps: ImageHeatmaps, out_file: Path, progress: bool = True) -> Path:
+    """Write OUT_FILE (npz): per present sample the lifted instruction / object A / object B heatmaps
+    (uint8 [N, 3, rows, cols]), relation, distance, confidence, frame, ground label bits; per frame the
+    floor-seen and object-hit grids (uint8 [F, 2, rows, cols]). Skipped when OUT_FILE exists."""
+    from mapnav.mapping.ground import Lifter, ViewGeometry
+    from mapnav.robomap.dataset import VIEW_ARRAYS, GroundingDataset, load_shard
+    from mapnav.robomap.ground_stream import object_text
+
+    out_file = Path(out_file)
+    if out_file.is_file():
+        return out_file
+    ds = GroundingDataset(Path(data_dir), split)
+    grids, geo, rel, dist, conf, frame, bits = [], [], [], [], [], [], []
+    t0 = time.time()
+    n_done = 0
+    for si, entry in enumerate(ds.shards):
+        d = load_shard(ds.directory / entry["file"])
+        if any(k not in d for k in (*VIEW_ARRAYS, "ground_bits", "spec")):
+            raise MapnavError(f"{entry['file']} in {data_dir} has no view geometry or ground labels: regenerate it "
+                              f"with this version of `mapnav datagen`")
+        present = [j for j in range(len(d["text"])) if str(d["relation"][j]) != "absent"]
+        if not present:
+            continue
+        understood = {j: _understood(str(d["spec"][j])) for j in present}
+        obj_pairs = sorted({(int(d["frame_index"][j]), c) for j in present for c in understood[j][2]})
+        fi = np.array([int(d["frame_index"][j]) for j in present])
+        instr = heatmaps(d["rgb"][fi], [str(d["text"][j]) for j in present])
+        objs = heatmaps(d["rgb"][np.array([f for f, _ in obj_pairs], dtype=int)] if obj_pairs else
+                        np.zeros((0, 224, 224, 3), np.uint8), [object_text(c) for _, c in obj_pairs])
+        obj_heat = {pair: objs[k] for k, pair in enumerate(obj_pairs)}
+        lifters: dict[int, int] = {}
+        lifter_objs: dict[int, Lifter] = {}
+        for k, j in enumerate(present):
+            f = int(d["frame_index"][j])
+            if f not in lifters:
+                lf = Lifter(ViewGeometry(d["depth"][f].astype(np.float32), d["K"][f].astype(np.float64),
+                                         d["T_world_cam"][f].astype(np.float64)))
+                g = lf.geometry()
+                lifters[f] = len(geo)
+                lifter_objs = {f: lf}
+                geo.append(np.stack([g.floor_visible, np.minimum(g.object_hits, 255)]).astype(np.uint8))
+            lf = lifter_objs[f]
+            r, dd, cats = understood[j]
+            chans = [lf.lift(instr[k])] + [lf.lift(obj_heat[(f, c)]) for c in cats[:2]]
+            while len(chans) < 3:
+                chans.append(np.zeros_like(chans[0]))
+            grids.append(np.round(np.stack(chans) * 255).astype(np.uint8))
+            rel.append(r), dist.append(dd), conf.append(float(instr[k].max())), frame.append(lifters[f])
+            bits.append(d["ground_bits"][j])
+        n_done += len(present)
+        if progress:
+            el = time.time() - t0
+            eta = el / (si + 1) * (len(ds.shards) - si - 1)
+            print(f"precompute {split}: shard {si + 1}/{len(ds.shards)}, {n_done} samples, {el:.0f} s, "
+                  f"ETA {eta:.0f} s", flush=True)
+    out_file.parent.mkdir(parents=True, exist_ok=True)
+    tmp = out_file.with_name(f".{out_file.name}.tmp.npz")
+    np.savez(tmp, grids=np.stack(grids), geometry=np.stack(geo), relation=np.array(rel, np.int64),
+             distance=np.array(dist, np.float32), confidence=np.array(conf, np.float32),
+             frame=np.array(frame, np.int64), ground_bits=np.stack(bits))
+    tmp.replace(out_file)
+    return out_file
+
+
+class StreamData:
+    """Precomputed grids as tensors; `batch(idx)` -> the network's inputs and the region labels."""
+
+    def __init__(self, path: Path) -> None:
+        from mapnav.robomap.ground_stream import coordinate_channels
+
+        with np.load(path, allow_pickle=False) as z:
+            self.grids = torch.from_numpy(z["grids"])  # uint8 [N, 3, R, C]
+            self.geometry = torch.from_numpy(z["geometry"])  # uint8 [F, 2, R, C]
+            self.relation = torch.from_numpy(z["relation"])
+            self.distance = torch.from_numpy(z["distance"])
+            self.confidence = torch.from_numpy(z["confidence"])
+            self.frame = torch.from_numpy(z["frame"])
+            self.bits = z["ground_bits"]
+        self.coords = torch.from_numpy(coordinate_channels())  # [4, R, C]
+
+    def __len__(self) -> int:
+        return int(len(self.relation))
+
+    def regions(self, idx: np.ndarray) -> torch.Tensor:
+        from mapnav.robomap.dataset import unpack_ground
+
+        return torch.from_numpy(np.stack([unpack_ground(self.bits[i]) for i in idx]))
+
+    def inputs(self, idx: np.ndarray) -> torch.Tensor:
+        t = torch.as_tensor(idx)
+        g = self.grids[t].float() / 255.0
+        geo = self.geometry[self.frame[t]].float()
+        geo = torch.stack([geo[:, 0], torch.log1p(geo[:, 1])], dim=1)
+        return torch.cat([g, geo, self.coords.expand(len(t), -1, -1, -1)], dim=1)  # [B, 9, R, C]
+
+
+def evaluate_stream(stream, data: StreamData, batch: int = 64, bf16: bool = False) -> dict:
+    """Ground peak-in-region (3 x 3 tolerance) overall and per relation on precomputed val grids."""
+    from mapnav.benchmarks.ground import hit
+    from mapnav.robomap.ground_stream import STREAM_RELATIONS
+
+    stream.eval()
+    hits: dict[str, list[float]] = {}
+    with torch.inference_mode(), torch.autocast("cpu", dtype=torch.bfloat16, enabled=bf16):
+        for b in range(0, len(data), batch):
+            idx = np.arange(b, min(b + batch, len(data)))
+            logits = stream(data.inputs(idx), data.relation[idx], data.distance[idx]).float().numpy()
+            regions = data.regions(idx).numpy()
+            for k, i in enumerate(idx):
+                rel = STREAM_RELATIONS[int(data.relation[i])]
+                hits.setdefault(rel, []).append(float(hit(logits[k], regions[k])))
+    per = {r: float(np.mean(v)) for r, v in sorted(hits.items())}
+    allh = [h for v in hits.values() for h in v]
+    return {"peak_in_region": float(np.mean(allh)) if allh else float("nan"), "per_relation": per,
+            "relation_min": min(per.values()) if per else float("nan"), "n": len(allh)}
+
+
+def _step_ms(stream, data: StreamData, cfg: StreamTrainConfig, bf16: bool, steps: int = 4) -> float:
+    """Median ms of a training step (forward, backward, AdamW) at the config's batch size."""
+    import copy
+
+    from mapnav.robomap.ground_stream import region_loss
+
+    m = copy.deepcopy(stream)
+    opt = torch.optim.AdamW(m.parameters(), lr=1e-4)
+    idx = np.arange(min(cfg.batch_size, len(data)))
+    x, r, dd, y = data.inputs(idx), data.relation[idx], data.distance[idx], data.regions(idx)
+    times = []
+    for k in range(steps + 2):
+        t = time.perf_counter()
+        with torch.autocast("cpu", dtype=torch.bfloat16, enabled=bf16):
+            loss = region_loss(m(x, r, dd), y)
+        opt.zero_grad()
+        loss.backward()
+        opt.step()
+        if k >= 2:
+            times.append((time.perf_counter() - t) * 1e3)
+    return float(np.median(times))
+
+
+def train_stream(cfg: StreamTrainConfig, progress: bool = True) -> dict:
+    """Precompute (once), train, keep the best val checkpoint; returns the metrics (also in OUT/metrics.json)."""
+    from mapnav.robomap.ground_stream import UNKNOWN_INDEX, RelationStream, StreamConfig, region_loss, save_stream
+
+    torch.set_num_threads(cfg.threads)
+    torch.manual_seed(cfg.seed)
+    out = Path(cfg.out)
+    out.mkdir(parents=True, exist_ok=True)
+    t_start = time.time()
+    heat = ImageHeatmaps(cfg.image_weights, threads=cfg.threads)
+    tr_file = precompute(cfg.train_data, "train", heat, out / "features" / "train.npz", progress)
+    va_file = precompute(cfg.val_data, "val", heat, out / "features" / "val.npz", progress)
+    t_pre = time.time() - t_start
+    train, val = StreamData(tr_file), StreamData(va_file)
+    stream = RelationStream(StreamConfig(width=cfg.width, blocks=cfg.blocks, dilations=tuple(cfg.dilations)))
+    timing = {"step_ms_fp32": _step_ms(stream, train, cfg, False), "step_ms_bf16": _step_ms(stream, train, cfg, True)}
+    decay = [p for p in stream.parameters() if p.ndim >= 2]
+    rest = [p for p in stream.parameters() if p.ndim < 2]
+    opt = torch.optim.AdamW([{"params": decay, "weight_decay": cfg.weight_decay}, {"params": rest, "weight_decay": 0}],
+                            lr=cfg.lr)
+    rng = np.random.default_rng(cfg.seed)
+    best, history = None, []
+    t0 = time.time()
+    for step in range(cfg.steps):
+        lr = cfg.lr * min(1.0, (step + 1) / cfg.warmup_steps) * \
+            (0.02 + 0.98 * 0.5 * (1 + math.cos(math.pi * min(1.0, step / cfg.steps))))
+        for g in opt.param_groups:
+            g["lr"] = lr
+        idx = rng.integers(0, len(train), cfg.batch_size)
+        rel = train.relation[idx].clone()
+        rel[torch.from_numpy(rng.random(len(idx)) < cfg.unknown_rate)] = UNKNOWN_INDEX
+        stream.train()
+        with torch.autocast("cpu", dtype=torch.bfloat16, enabled=cfg.bf16):
+            loss = region_loss(stream(train.inputs(idx), rel, train.distance[idx]), train.regions(idx))
+        opt.zero_grad()
+        loss.backward()
+        torch.nn.utils.clip_grad_norm_(stream.parameters(), 1.0)
+        opt.step()
+        if (step + 1) % cfg.val_every == 0 or step + 1 == cfg.steps:
+            m = evaluate_stream(stream, val, bf16=cfg.bf16)
+            history.append({"step": step + 1, "loss": float(loss), **m})
+            if best is None or m["peak_in_region"] > best[1]["peak_in_region"]:
+                best = (step + 1, m)
+                save_stream(stream, out / "final.safetensors", {"step": step + 1, "val": m})
+            if progress:
+                el = time.time() - t0
+                print(f"step {step + 1}/{cfg.steps} loss {float(loss):.3f} val {m['peak_in_region']:.3f} "
+                      f"(min relation {m['relation_min']:.3f}) {el:.0f} s, ETA {el / (step + 1) * (cfg.steps - step - 1):.0f} s",
+                      flush=True)
+    metrics = {"best_step": best[0], "val": best[1], "history": history, "timing": timing,
+               "precompute_s": round(t_pre, 1), "train_s": round(time.time() - t0, 1),
+               "train_samples": len(train), "val_samples": len(val)}
+    meta = {"step": best[0], "val": best[1], "train": json.loads(cfg.model_dump_json()), "timing": timing}
+    if cfg.ship is not None:
+        from mapnav.robomap.ground_stream import load_stream
+
+        final, _ = load_stream(out / "final.safetensors")
+        save_stream(final, cfg.ship, meta)
+    (out / "metrics.json").write_text(json.dumps(metrics, indent=2, default=float))
+    return metrics

@@ -1,0 +1,60 @@
+"""The ground-plane relation stream: shapes, the region loss, fp16 round trip, and its training config."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import torch
+
+from mapnav.mapping.ground import GROUND_GRID
+from mapnav.robomap.ground_stream import (IN_CHANNELS, STREAM_RELATIONS, UNKNOWN_INDEX, RelationStream, StreamConfig,
+                                          coordinate_channels, ground_values, load_stream, region_loss,
+                                          relation_index, save_stream)
+
+
+def test_shapes_and_conditioning():
+    torch.manual_seed(0)
+    s = RelationStream(StreamConfig(width=16, blocks=1, dilations=(1, 2)))
+    x = torch.rand(2, IN_CHANNELS, *GROUND_GRID.shape)
+    out = s(x, torch.tensor([relation_index("behind"), UNKNOWN_INDEX]), torch.tensor([0.0, 3.0]))
+    assert out.shape == (2, *GROUND_GRID.shape)
+    assert STREAM_RELATIONS[-1] == "unknown" and relation_index("nonsense") == UNKNOWN_INDEX
+    assert coordinate_channels().shape == (4, *GROUND_GRID.shape)
+
+
+def test_ground_values_peak_at_the_confidence_and_loss_prefers_the_region():
+    logits = torch.zeros(1, 8, 8)
+    logits[0, 2, 3] = 5.0
+    v = ground_values(logits, torch.tensor([0.7]))
+    assert float(v.max()) == pytest.approx(0.7) and tuple(np.unravel_index(int(v.argmax()), (8, 8))) == (2, 3)
+    region = torch.zeros(1, 8, 8, dtype=torch.bool)
+    region[0, 2, 3] = True
+    away = torch.zeros(1, 8, 8)
+    away[0, 6, 6] = 5.0
+    assert float(region_loss(logits, region)) < float(region_loss(away, region))
+
+
+def test_fp16_round_trip(tmp_path):
+    torch.manual_seed(1)
+    s = RelationStream(StreamConfig(width=16, blocks=1, dilations=(1,)))
+    save_stream(s, tmp_path / "s.safetensors", {"note": "test"})
+    t, doc = load_stream(tmp_path / "s.safetensors")
+    assert doc["meta"]["note"] == "test" and doc["config"]["width"] == 16
+    x = torch.rand(1, IN_CHANNELS, *GROUND_GRID.shape)
+    a = s.eval()(x, torch.tensor([0]), torch.tensor([0.0]))
+    b = t(x, torch.tensor([0]), torch.tensor([0.0]))
+    assert torch.allclose(a, b, atol=0.05)
+
+
+def test_stream_config_is_recognised_and_validated(tmp_path):
+    from mapnav.errors import MapnavError
+    from mapnav.robomap.ground_train import load_stream_config
+    from mapnav.robomap.train import config_kind
+
+    good = tmp_path / "g.yaml"
+    good.write_text("kind: ground_stream\ntrain_data: a\nval_data: b\nsteps: 5\n")
+    assert config_kind(good) == "ground_stream" and load_stream_config(good).steps == 5
+    bad = tmp_path / "b.yaml"
+    bad.write_text("kind: ground_stream\ntrain_data: a\nval_data: b\nstepz: 5\n")
+    with pytest.raises(MapnavError, match="stepz.*unknown key.*line 4"):
+        load_stream_config(bad)

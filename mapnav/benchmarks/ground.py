@@ -44,6 +44,7 @@ class ViewSample:
         self.geometry = ViewGeometry(np.asarray(depth, dtype=np.float32), np.asarray(K, dtype=np.float64),
                                      np.asarray(T_world_cam, dtype=np.float64))
         self.lifter = Lifter(self.geometry)
+        self.heatmaps: dict[str, np.ndarray] = {}  # text -> this view's image heatmap (robomap_rows shares them)
 
     def view(self):
         """The grounding contract's View of this sample (rgb with depth, K and pose)."""
@@ -72,15 +73,10 @@ def robomap_rows(base, composed=None, stream=None) -> dict[str, tuple[GroundFn, 
     their ground heatmaps exactly as their grounders' predict_ground does (`ground_from_heatmaps`)."""
     from mapnav.robomap.synthesis import point_heatmap
 
-    memo: dict[tuple[int, str], np.ndarray] = {}
-
     def heat(sample: ViewSample, text: str) -> np.ndarray:
-        key = (id(sample), text)
-        if key not in memo:
-            if len(memo) > 256:
-                memo.clear()
-            memo[key] = np.asarray(base.predict(sample.view(), text).values, dtype=np.float32)
-        return memo[key]
+        if text not in sample.heatmaps:
+            sample.heatmaps[text] = np.asarray(base.predict(sample.view(), text).values, dtype=np.float32)
+        return sample.heatmaps[text]
 
     def robomap(sample, text):
         return sample.lifter.lift(heat(sample, text))

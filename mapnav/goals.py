@@ -15,13 +15,14 @@ nothing is moved silently. Peaks with no acceptable cell within `search_radius_m
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Literal
 
 import numpy as np
 
 from mapnav.errors import MapnavError
 from mapnav.geometry import Pose2D, wrap_angle
+from mapnav.grounding import DEFAULT_REFUSE_THRESHOLD
 from mapnav.mapping.costmap import NO_INFORMATION, CostMap
 
 
@@ -60,36 +61,53 @@ def _local_peaks(smooth: np.ndarray, sep_cells: float, min_score: float, k: int)
     return kept
 
 
-def select_goals(
-    costmap: CostMap,
-    robot_pose: Pose2D,
-    k: int = 5,
-    min_separation_m: float = 1.0,
-    smooth_sigma_m: float = 0.1,
-    min_score: float = 0.05,
-    max_goal_cost: int = 200,
-    allow_unknown: bool = True,
-    unknown_penalty_m: float = 0.3,
-    search_radius_m: float = 1.5,
-    behind_penalty: float = 1.0,
-    interior_margin_m: float = 0.35,
-    interior_weight: float = 3.0,
-    core_fraction: float = 0.8,
-) -> list[GoalCandidate]:
-    """Up to k ranked goal candidates from `costmap.affordance` (see the module docstring).
+@dataclass(frozen=True)
+class GoalSelectionConfig:
+    """What `select_goals` takes.
 
     Peaks are found on the affordance smoothed by `smooth_sigma_m` (a lone hot cell smooths away
-    below `min_score`; a region keeps its peak); score is the fused affordance at the peak cell. behind_penalty: metres added per metre a cell lies beyond
-    the mass centroid as seen from the robot (prefers the side facing the robot). interior_weight:
-    metres added per metre a cell lies less than `interior_margin_m` inside the region's core (cells at
-    least `core_fraction` of the peak), so goals sit inside regions rather than on their rim: a heatmap
-    falls off past a region's edge (a mask target's Gaussian tail), so its half-peak set is wider than
-    the region, by metres where the ground is seen at a glancing angle.
+    below `min_score`; a region keeps its peak); score is the fused affordance at the peak cell.
+    behind_penalty: metres added per metre a cell lies beyond the mass centroid as seen from the robot
+    (prefers the side facing the robot). interior_weight: metres added per metre a cell lies less than
+    `interior_margin_m` inside the region's core (cells at least `core_fraction` of the peak), so goals
+    sit inside regions rather than on their rim: a heatmap falls off past a region's edge (a mask
+    target's Gaussian tail), so its half-peak set is wider than the region, by metres where the ground
+    is seen at a glancing angle.
     """
+
+    k: int = 8  # candidates kept, best first
+    min_separation_m: float = 1.0  # NMS between candidate peaks
+    smooth_sigma_m: float = 0.1
+    min_score: float = 0.05
+    max_goal_cost: int = 200
+    allow_unknown: bool = True
+    unknown_penalty_m: float = 0.3
+    search_radius_m: float = 1.5
+    behind_penalty: float = 1.0
+    interior_margin_m: float = 0.35
+    interior_weight: float = 3.0
+    core_fraction: float = 0.8
+
+    def __post_init__(self) -> None:
+        if self.k < 1:
+            raise MapnavError(f"goal selection k must be >= 1, got {self.k}")
+        for name in ("min_separation_m", "search_radius_m"):
+            if not getattr(self, name) > 0:
+                raise MapnavError(f"goal selection {name} must be > 0, got {getattr(self, name)}")
+        if not 0.0 < self.core_fraction <= 1.0:
+            raise MapnavError(f"goal selection core_fraction must be in (0, 1], got {self.core_fraction}")
+
+
+def select_goals(costmap: CostMap, robot_pose: Pose2D,
+                 config: GoalSelectionConfig | None = None) -> list[GoalCandidate]:
+    """Up to `config.k` ranked goal candidates from `costmap.affordance` (see the module docstring)."""
     import cv2
 
-    if k < 1 or min_separation_m <= 0 or search_radius_m <= 0:
-        raise MapnavError("select_goals needs k >= 1, min_separation_m > 0 and search_radius_m > 0")
+    cfg = config or GoalSelectionConfig()
+    k, min_separation_m, search_radius_m = cfg.k, cfg.min_separation_m, cfg.search_radius_m
+    smooth_sigma_m, min_score, max_goal_cost = cfg.smooth_sigma_m, cfg.min_score, cfg.max_goal_cost
+    allow_unknown, unknown_penalty_m, behind_penalty = cfg.allow_unknown, cfg.unknown_penalty_m, cfg.behind_penalty
+    interior_margin_m, interior_weight, core_fraction = cfg.interior_margin_m, cfg.interior_weight, cfg.core_fraction
     res = costmap.resolution
     sigma = smooth_sigma_m / res
     win = costmap.observed_window
@@ -200,28 +218,40 @@ class Decision:
 class RefusalPolicy:
     """Accept when the best candidate scores >= threshold; otherwise look around once, then (if
     `closer_look_ratio` > 0 and the best is at least that fraction of the threshold) take a closer look
-    at it once, then refuse.
+    at it once, then refuse. These are also the refusal settings of `NavConfig`.
 
+    threshold: None in a config means the grounder's own (`Grounder.refuse_threshold`); the navigator
+    decides with a policy whose threshold is resolved.
     look_around_views: views in the full turn, the current one included (so views - 1 rotations).
+    closer_look_m: the closer look drives until a view clears the threshold or the goal is this near.
     Why a closer look: a learned grounder is least sure of what it sees from afar (a small object, a
     region at a glancing angle); driving towards its best guess and grounding again tells a far true
     target (confidence rises) from a false one (it does not), where a lower threshold would only trade
     false refusals for false acceptances.
     """
 
-    threshold: float = 0.35
+    threshold: float | None = None
     look_around_views: int = 6
-    closer_look_ratio: float = 0.0
+    closer_look_ratio: float = 0.5
+    closer_look_m: float = 1.5
 
     def __post_init__(self) -> None:
-        if not 0.0 <= self.threshold <= 1.0:
+        if self.threshold is not None and not 0.0 <= self.threshold <= 1.0:
             raise MapnavError(f"refusal threshold must be in [0, 1], got {self.threshold}")
+        if not self.closer_look_m > 0:
+            raise MapnavError(f"refusal closer_look_m must be > 0, got {self.closer_look_m}")
         if self.look_around_views < 0:
             raise MapnavError(f"look_around_views must be >= 0, got {self.look_around_views}")
         if not 0.0 <= self.closer_look_ratio <= 1.0:
             raise MapnavError(f"closer_look_ratio must be in [0, 1], got {self.closer_look_ratio}")
 
+    def resolved(self, grounder_threshold: float = DEFAULT_REFUSE_THRESHOLD) -> "RefusalPolicy":
+        """This policy with its threshold set: its own, else `grounder_threshold`."""
+        return self if self.threshold is not None else replace(self, threshold=float(grounder_threshold))
+
     def decide(self, best_score: float | None, looked_around: bool, looked_closer: bool = False) -> Decision:
+        if self.threshold is None:
+            raise MapnavError("the refusal policy decides with a threshold: resolve it first (RefusalPolicy.resolved)")
         score = 0.0 if best_score is None else float(best_score)
         if score >= self.threshold:
             return Decision(ACCEPT, score)

@@ -204,12 +204,16 @@ def make_grounder(name: str, **kwargs) -> Grounder:
     return GROUNDERS[name](**kwargs)
 
 
+# Modules whose import registers grounders (a new grounder's module goes here for the CLI to know it).
+BUILTIN_GROUNDER_MODULES = ("mapnav.robomap.grounder", "mapnav.robomap.composed", "mapnav.robomap.ground_stream",
+                            "mapnav.tasks.oracle")
+
+
 def _load_builtin() -> None:
     # Importing the implementations registers them; kept lazy so `import mapnav` stays light.
     import importlib
 
-    for mod in ("mapnav.robomap.grounder", "mapnav.robomap.composed", "mapnav.robomap.ground_stream",
-                "mapnav.tasks.oracle"):
+    for mod in BUILTIN_GROUNDER_MODULES:
         try:
             importlib.import_module(mod)
         except ModuleNotFoundError as exc:

@@ -27,12 +27,12 @@ from dataclasses import replace
 import numpy as np
 
 from mapnav.control.checkers import GoalChecker, ProgressChecker
-from mapnav.control.follower import FollowerConfig, RegulatedPurePursuit
+from mapnav.control.follower import RegulatedPurePursuit
 from mapnav.control.recoveries import default_recoveries
 from mapnav.geometry import wrap_angle
-from mapnav.goals import ACCEPT, LOOK_AROUND, LOOK_CLOSER, Decision, GoalCandidate, RefusalPolicy, select_goals
+from mapnav.goals import ACCEPT, LOOK_AROUND, LOOK_CLOSER, Decision, GoalCandidate, select_goals
 from mapnav.grounding import Grounder, Heatmap
-from mapnav.mapping.costmap import CostMap, CostmapConfig
+from mapnav.mapping.costmap import CostMap
 from mapnav.nav.config import NavConfig
 from mapnav.nav.decision import NavDecision, bearing, best_view_score, closer_look_done, view_relative_relation
 from mapnav.nav.drive import Fallback, Leg, fade_reason, goal_blocked, is_fading, moved_m, should_refine
@@ -58,11 +58,10 @@ class Navigator:
         self.max_v, self.max_omega = MAX_V, MAX_OMEGA
         start = env.pose
         h = self.config.map_half_extent_m
-        self.costmap = CostMap((start.x - h, start.y - h), (2 * h, 2 * h), CostmapConfig())
-        threshold = self.config.refusal_threshold
-        self.refusal_threshold = float(grounder.refuse_threshold if threshold is None else threshold)
-        self.policy = RefusalPolicy(self.refusal_threshold, self.config.look_around_views, self.config.closer_look_ratio)
-        self.follower = RegulatedPurePursuit(MAX_V, MAX_OMEGA, FollowerConfig())
+        self.costmap = CostMap((start.x - h, start.y - h), (2 * h, 2 * h), self.config.costmap)
+        self.policy = self.config.refusal.resolved(grounder.refuse_threshold)
+        self.refusal_threshold = float(self.policy.threshold)
+        self.follower = RegulatedPurePursuit(MAX_V, MAX_OMEGA, self.config.follower)
         self.goal_checker = GoalChecker(self.config.goal_tolerance_m)
         self._instruction = ""
         self._result: EpisodeResult | None = None
@@ -178,7 +177,7 @@ class Navigator:
             nonlocal seen
             seen = max(seen, heat.confidence)
             to_goal = math.hypot(cand.x - self.env.pose.x, cand.y - self.env.pose.y)
-            return closer_look_done(seen, self.refusal_threshold, to_goal, self.config.closer_look_m)
+            return closer_look_done(seen, self.refusal_threshold, to_goal, self.policy.closer_look_m)
 
         for cand in cands[:3]:
             if not self.reachable(cand):
@@ -349,7 +348,7 @@ class Navigator:
         far side of the object is another approach, not a correction (an "at the cone" goal swung
         round the cone three times and the robot clipped it).
         """
-        sep = self.config.min_separation_m
+        sep = self.config.goals.min_separation_m
         same = [c for c in self.candidates()
                 if math.hypot(c.peak_xy[0] - cand.peak_xy[0], c.peak_xy[1] - cand.peak_xy[1]) < sep]
         if not same:
@@ -387,7 +386,7 @@ class Navigator:
         """The fused layer's best within half the peak separation of `cand`'s peak."""
         cm = self.costmap
         i, j = cm.world_to_cell(cand.peak_xy)
-        r = max(1, int(round(0.5 * self.config.min_separation_m / cm.resolution)))
+        r = max(1, int(round(0.5 * self.config.goals.min_separation_m / cm.resolution)))
         near = cm.affordance_in((slice(max(i - r, 0), i + r + 1), slice(max(j - r, 0), j + r + 1)))
         return float(near.max()) if near.size else 0.0
 
@@ -411,9 +410,8 @@ class Navigator:
         return heat
 
     def candidates(self, exclude: list[tuple[float, float]] = ()) -> list[GoalCandidate]:
-        cands = select_goals(self.costmap, self.env.pose, k=self.config.k_candidates,
-                             min_separation_m=self.config.min_separation_m)
-        sep = self.config.min_separation_m
+        cands = select_goals(self.costmap, self.env.pose, self.config.goals)
+        sep = self.config.goals.min_separation_m
         return [c for c in cands if all(math.hypot(c.peak_xy[0] - x, c.peak_xy[1] - y) >= sep for x, y in exclude)]
 
     def reachable(self, cand: GoalCandidate) -> bool:

@@ -18,7 +18,7 @@ import pytest
 from mapnav.benchmarks.loop import TARGETS, project_heatmap_loop
 from mapnav.mapping.projection import project_heatmap
 from mapnav.sim.env import SimEnv
-from mapnav.sim.world import load_world
+from mapnav.sim.catalogue import load_world
 
 STAGES = ("render", "grounding", "projection", "costmap_update", "candidates", "reachable", "grid_build",
           "planning", "control_step", "decision")

@@ -7,7 +7,7 @@ import pytest
 
 from mapnav.control import GoalChecker, RegulatedPurePursuit
 from mapnav.geometry import Pose2D
-from mapnav.goals import select_goals
+from mapnav.goals import GoalSelectionConfig, select_goals
 from mapnav.mapping import CostMap, project_heatmap
 from mapnav.mapping.costmap import CELL_FREE, CELL_OCCUPIED
 from mapnav.sim.robot import MAX_OMEGA, MAX_V
@@ -71,5 +71,5 @@ def test_real_frame_projects_and_maps_the_crate(env):
     assert cm.occupancy[i, j] == CELL_OCCUPIED
     i, j = cm.world_to_cell((2.5, 3.0))
     assert cm.occupancy[i, j] == CELL_FREE
-    [g, *_] = select_goals(cm, f.robot_pose, k=2)
+    [g, *_] = select_goals(cm, f.robot_pose, GoalSelectionConfig(k=2))
     assert abs(g.peak_xy[0] - 3.2) < 0.2 and g.x < 3.2 - 0.2  # in front of the crate

@@ -84,7 +84,7 @@ def test_geodesic_goes_around_a_wall():
 
 
 def test_region_field_on_the_sweepers_world():
-    from mapnav.sim.world import load_world
+    from mapnav.sim.catalogue import load_world
     from mapnav.tasks.regions import evaluate
     from mapnav.tasks.spec import GoalSpec
 

@@ -8,7 +8,7 @@ from mapnav.episodes.runner import EvalCapture
 from mapnav.grounding import Grounder, Heatmap, make_grounder
 from mapnav.navigator import REACHED, NavConfig, Navigator
 from mapnav.sim.env import SimEnv
-from mapnav.sim.world import load_world
+from mapnav.sim.catalogue import load_world
 
 
 class _CalibratedOracle(Grounder):

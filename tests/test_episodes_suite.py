@@ -88,7 +88,7 @@ def test_shipped_suites_meet_their_contracts():
     assert min(rel.values()) >= 4, rel
     assert sum(e.expect == "refuse" for e in std.episodes) >= 8
     kinds = {"indoor", "outdoor"}
-    from mapnav.sim.world import load_world
+    from mapnav.sim.catalogue import load_world
 
     assert {load_world(e.world, e.seed).kind for e in std.episodes} == kinds
     generated = [e for e in std.episodes if e.world.startswith("random-")]
@@ -114,7 +114,7 @@ def _assert_the_fenced_instance_is_the_prominent_one(episode) -> None:
 
     from mapnav.geometry import wrap_angle
     from mapnav.sim.camera import CameraConfig
-    from mapnav.sim.world import load_world
+    from mapnav.sim.catalogue import load_world
 
     world = load_world(episode.world, episode.seed)
     pens = list(polygonize(unary_union([LineString([w.start, w.end]) for w in world.walls])))

@@ -18,7 +18,8 @@ from hypothesis import strategies as st
 from mapnav.errors import MapnavError
 from mapnav.episodes.suite import configs_dir, suite_from_yaml
 from mapnav.sim.categories import CATEGORIES
-from mapnav.sim.world import load_world, world_files, world_from_yaml
+from mapnav.sim.catalogue import load_world, world_files
+from mapnav.sim.world import world_from_yaml
 
 FUZZ = settings(max_examples=100, deadline=None, suppress_health_check=[HealthCheck.too_slow], derandomize=True)
 FIXTURES = Path(__file__).parent / "fixtures"

@@ -5,7 +5,7 @@ import pytest
 
 from mapnav.errors import MapnavError
 from mapnav.geometry import Pose2D
-from mapnav.goals import ACCEPT, LOOK_AROUND, LOOK_CLOSER, REFUSE, RefusalPolicy, select_goals
+from mapnav.goals import ACCEPT, LOOK_AROUND, LOOK_CLOSER, REFUSE, GoalSelectionConfig, RefusalPolicy, select_goals
 from mapnav.mapping import CostMap
 from mapnav.mapping.costmap import CELL_FREE, CELL_OCCUPIED, INSCRIBED
 from test_mapping_frames import make_frame
@@ -30,7 +30,7 @@ def _with_heat(cm, *blobs):
 
 def test_separated_peaks_are_kept_close_ones_suppressed_best_first():
     cm = _with_heat(_free_map(), ((2.0, 2.0), 0.9), ((6.0, 2.0), 0.7), ((2.4, 2.3), 0.8), ((4.0, 6.0), 0.5))
-    goals = select_goals(cm, Pose2D(4.0, 4.0, 0.0), k=5, min_separation_m=1.0)
+    goals = select_goals(cm, Pose2D(4.0, 4.0, 0.0), GoalSelectionConfig(k=5, min_separation_m=1.0))
     peaks = [g.peak_xy for g in goals]
     assert [g.rank for g in goals] == list(range(len(goals)))
     assert len(goals) == 3  # (2.4, 2.3) is 0.5 m from the best peak: suppressed
@@ -39,8 +39,8 @@ def test_separated_peaks_are_kept_close_ones_suppressed_best_first():
         assert math.hypot(px - ex, py - ey) < 0.15
     for g in goals:  # free peak: the goal sits on its mass, facing along the approach
         assert math.hypot(g.x - g.mass_xy[0], g.y - g.mass_xy[1]) < 0.05 and g.goal_cost == 0
-    assert len(select_goals(cm, Pose2D(4.0, 4.0, 0.0), k=2)) == 2
-    assert len(select_goals(cm, Pose2D(4.0, 4.0, 0.0), min_separation_m=0.3)) == 4
+    assert len(select_goals(cm, Pose2D(4.0, 4.0, 0.0), GoalSelectionConfig(k=2))) == 2
+    assert len(select_goals(cm, Pose2D(4.0, 4.0, 0.0), GoalSelectionConfig(k=5, min_separation_m=0.3))) == 4
 
 
 def test_peak_on_an_obstacle_gets_a_free_goal_on_the_robot_side():
@@ -51,7 +51,7 @@ def test_peak_on_an_obstacle_gets_a_free_goal_on_the_robot_side():
     cm.set_occupancy(np.stack([ii, jj], 1)[chair], CELL_OCCUPIED)
     _with_heat(cm, ((5.0, 4.0), 0.8))
     robot = Pose2D(2.0, 4.0, 0.0)
-    [g] = select_goals(cm, robot, k=1)
+    [g] = select_goals(cm, robot, GoalSelectionConfig(k=1))
     assert math.hypot(g.peak_xy[0] - 5.0, g.peak_xy[1] - 4.0) < 0.1
     assert cm.cost_at((g.x, g.y)) < 200  # free enough to stand on (max_goal_cost)
     assert g.x < 5.0 - 0.25 and abs(g.y - 4.0) < 0.3  # in front of the chair, facing the robot's side
@@ -64,7 +64,7 @@ def test_unknown_cells_can_be_goals_unless_forbidden():
     _with_heat(cm, ((4.0, 3.0), 0.6))
     [g] = select_goals(cm, Pose2D(1.0, 3.0, 0.0))
     assert g.goal_cost == 255
-    assert select_goals(cm, Pose2D(1.0, 3.0, 0.0), allow_unknown=False) == []
+    assert select_goals(cm, Pose2D(1.0, 3.0, 0.0), GoalSelectionConfig(allow_unknown=False)) == []
 
 
 def test_goals_from_a_real_projected_heatmap():
@@ -72,7 +72,7 @@ def test_goals_from_a_real_projected_heatmap():
     f = make_frame(boxes=[(3.0, -0.4, 0.0, 3.4, 0.4, 0.8)])
     hm = (f.seg == 1).astype(np.float32) * 0.9  # "the box": heat on the box's pixels
     cm.update(f, hm)
-    goals = select_goals(cm, f.robot_pose, k=3)
+    goals = select_goals(cm, f.robot_pose, GoalSelectionConfig(k=3))
     assert goals and goals[0].score > 0.5
     g = goals[0]
     assert abs(g.peak_xy[0] - 3.0) < 0.2  # heat lands on the box face (its footprint boundary)
@@ -81,7 +81,7 @@ def test_goals_from_a_real_projected_heatmap():
 
 
 def test_refusal_policy_sequence():
-    p = RefusalPolicy(threshold=0.4, look_around_views=6)
+    p = RefusalPolicy(threshold=0.4, look_around_views=6, closer_look_ratio=0.0)
     assert p.decide(0.7, looked_around=False).action == ACCEPT
     d = p.decide(0.2, looked_around=False)
     assert d.action == LOOK_AROUND and d.refusal is None
@@ -103,7 +103,7 @@ def test_refusal_policy_closer_look_comes_after_looking_around():
     d = p.decide(0.25, looked_around=True, looked_closer=True)
     assert d.action == REFUSE and "closer look" in d.refusal.reason
     assert p.decide(0.45, looked_around=True, looked_closer=True).action == ACCEPT
-    assert RefusalPolicy(0.4, 6).decide(0.25, looked_around=True).action == REFUSE  # off by default
+    assert RefusalPolicy(0.4, 6, closer_look_ratio=0.0).decide(0.25, looked_around=True).action == REFUSE  # 0: off
     with pytest.raises(MapnavError):
         RefusalPolicy(0.4, 6, closer_look_ratio=1.5)
 
@@ -128,8 +128,8 @@ def test_goal_sits_inside_the_region_core_not_in_the_heatmap_tail():
     heat = np.where(d > 0, np.exp(-d**2 / (2 * 0.3**2)), inside).astype(np.float32)
     cm.fuse_affordance(heat, np.ones(cm.shape, np.float32))
     robot = Pose2D(1.0, 4.0, 0.0)
-    [core] = select_goals(cm, robot, k=1)
-    [half] = select_goals(cm, robot, k=1, core_fraction=0.5)
+    [core] = select_goals(cm, robot, GoalSelectionConfig(k=1))
+    [half] = select_goals(cm, robot, GoalSelectionConfig(k=1, core_fraction=0.5))
     assert abs(core.peak_xy[0] - 4.0) < 0.15  # the peak is on the near rim
     tolerance = 0.15  # the navigator's goal tolerance: the robot may stop anywhere this close to the goal
     assert core.x - tolerance > 4.0  # anywhere it stops is inside the region

@@ -25,7 +25,7 @@ W, H = 320, 240  # not the model's 224 x 224: the heatmap must come back at the 
 def view_png(tmp_path_factory) -> Path:
     from mapnav.sim.camera import CameraConfig
     from mapnav.sim.env import SimEnv
-    from mapnav.sim.world import load_world
+    from mapnav.sim.catalogue import load_world
 
     path = tmp_path_factory.mktemp("view") / "view.png"
     with SimEnv(load_world("sweepers"), camera=CameraConfig(width=W, height=H)) as env:

@@ -1,4 +1,4 @@
-"""One contract every grounder passes: robomap, point, oracle, and the toy grounder of the README."""
+"""One contract every grounder passes: robomap, point, oracle, and the README's toy grounder."""
 
 from __future__ import annotations
 
@@ -9,25 +9,21 @@ from mapnav.errors import MapnavError
 from mapnav.grounding import (GROUNDERS, Grounder, GroundHeatmap, Heatmap, Understanding, View, grounder_names,
                               make_grounder)
 from mapnav.sim.env import SimEnv
-from mapnav.sim.world import load_world
+from mapnav.sim.catalogue import load_world
 
 INSTRUCTION = "free space between the sweepers"
 
 
-class AheadGrounder(Grounder):
-    """The README's toy grounder: "whatever you say, the floor straight ahead" (a Gaussian low in the image)."""
+def _readme_grounder() -> type:
+    """The README's toy grounder class, as the README writes it (its registration undone here)."""
+    from test_readme_examples import run_example
 
-    name = "ahead"
-    refuse_threshold = 0.5
+    cls = run_example("grounder")["AheadGrounder"]
+    GROUNDERS.pop("ahead", None)
+    return cls
 
-    def predict(self, view: View, instruction: str) -> Heatmap:
-        from mapnav.grounding import validate_instruction
 
-        validate_instruction(instruction)
-        h, w = view.rgb.shape[:2]
-        v, u = np.mgrid[0:h, 0:w] + 0.5
-        sigma = 0.05 * max(h, w)
-        return Heatmap(np.exp(-((u - w / 2) ** 2 + (v - 0.8 * h) ** 2) / (2 * sigma**2)).astype(np.float32))
+AheadGrounder = _readme_grounder()
 
 
 @pytest.fixture(scope="module")

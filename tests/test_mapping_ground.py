@@ -38,7 +38,7 @@ def test_rasterise_marks_the_cells_whose_centre_is_inside():
 
 def test_lift_puts_a_floor_pixel_on_its_cell_and_object_pixels_on_their_surface():
     from mapnav.sim.env import SimEnv
-    from mapnav.sim.world import load_world
+    from mapnav.sim.catalogue import load_world
 
     world = load_world("sweepers")
     with SimEnv(world) as env:

@@ -11,9 +11,11 @@ import numpy as np
 import pytest
 
 from mapnav.grounding import DEFAULT_REFUSE_THRESHOLD, Grounder, Heatmap, make_grounder
+from mapnav.goals import RefusalPolicy
 from mapnav.navigator import REACHED, REFUSED, NavConfig, Navigator
 from mapnav.sim.env import SimEnv
-from mapnav.sim.world import load_world, load_world_file
+from mapnav.sim.catalogue import load_world
+from mapnav.sim.world import load_world_file
 from mapnav.tasks.phrasings import parse
 from mapnav.tasks.regions import evaluate
 
@@ -145,7 +147,7 @@ def test_a_far_unsure_match_is_looked_at_closer_before_refusing():
     assert any("closer look" in e for e in result.events)
     # Off, the same grounder is refused where it stands.
     refused, _ = _run(world, instruction, grounder_factory=_UnsureFromAfar,
-                      config=NavConfig(max_time_s=60.0, closer_look_ratio=0.0))
+                      config=NavConfig(max_time_s=60.0, refusal=RefusalPolicy(closer_look_ratio=0.0)))
     assert refused.outcome == REFUSED and not refused.looked_closer and refused.path_length < 0.1
 
 

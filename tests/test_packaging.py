@@ -103,7 +103,7 @@ def test_unpacked_wheel_runs_outside_the_tree(wheel: Path, tmp_path: Path):
         "for c in COMMANDS:\n"
         "    m = importlib.import_module('mapnav.commands.' + c)\n"
         "    assert m.__file__.startswith(mapnav.__path__[0]), m.__file__\n"
-        "from mapnav.sim.world import world_files\n"
+        "from mapnav.sim.catalogue import world_files\n"
         "from mapnav.episodes.suite import suite_names\n"
         "from mapnav.robomap.grounder import SHIPPED_WEIGHTS\n"
         "print(mapnav.__file__); print(len(world_files())); print(','.join(suite_names()))\n"

@@ -36,7 +36,7 @@ def test_a_reached_failure_never_reads_as_success():
 
 def test_plot_frames_the_episode_and_its_true_region(tmp_path):
     from mapnav.sim.env import SimEnv
-    from mapnav.sim.world import load_world
+    from mapnav.sim.catalogue import load_world
     from mapnav.tasks.phrasings import parse
     from mapnav.tasks.regions import evaluate
 

@@ -17,7 +17,7 @@ from pathlib import Path
 from mapnav.grounding import Grounder, make_grounder
 from mapnav.navigator import FAILED, NavConfig, Navigator
 from mapnav.sim.env import SimEnv
-from mapnav.sim.world import load_world
+from mapnav.sim.catalogue import load_world
 from test_reliability_support import MAPNAV, run_cli, snapshot
 
 PEN_ONLY = """# One rug, fenced in by low walls the camera sees over: every candidate is unreachable.

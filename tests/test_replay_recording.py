@@ -16,7 +16,8 @@ from mapnav import replay
 from mapnav.grounding import Grounder, Heatmap, make_grounder
 from mapnav.navigator import NavConfig, Navigator
 from mapnav.sim.env import SimEnv
-from mapnav.sim.world import load_world, load_world_file
+from mapnav.sim.catalogue import load_world
+from mapnav.sim.world import load_world_file
 
 FIXTURES = Path(__file__).parent / "fixtures"
 MAX_BYTES_PER_SIM_S = 120_000  # measured 58-95 kB per simulated second on these runs; 3x less than before

@@ -16,12 +16,13 @@ import torch
 from torch import nn
 
 from mapnav.errors import MapnavError
-from mapnav.grounding import Grounder, Heatmap, View
+from mapnav.grounding import DEFAULT_REFUSE_THRESHOLD, Grounder, Heatmap, View
 from mapnav.robomap import benchmark as bm
 from mapnav.robomap.backbone import BackboneConfig
 from mapnav.robomap.dataset import KIND_BOX, KIND_EMPTY, KIND_MASK, Sample, write_shard
 from mapnav.robomap.decoder import DecoderConfig
-from mapnav.robomap.model import IMAGE_MEAN, IMAGE_STD, ModelConfig, RoboMapModel, build_model, save_model
+from mapnav.robomap.model import (IMAGE_MEAN, IMAGE_STD, ModelConfig, RoboMapModel, build_model, refuse_threshold,
+                                  save_model)
 from mapnav.robomap.text import TextEncoder
 
 TINY = ModelConfig(backbone=BackboneConfig(stem_channels=8, channels=16, blocks=1),
@@ -76,6 +77,7 @@ class RedGrounder(Grounder):
     """A Grounder (predict contract) with the same heatmap, for the per-sample path."""
 
     name = "red"
+    refuse_threshold = 0.5
 
     def predict(self, view: View, instruction: str) -> Heatmap:
         return Heatmap(view.rgb[..., 0].astype(np.float32) / 255.0)
@@ -109,9 +111,9 @@ def test_metrics_match_hand_computed_numbers_batched(tiny_data, encoder):
 
 
 def test_per_sample_grounder_path_gives_the_same_numbers(tiny_data):
-    m = bm.evaluate_grounding(RedGrounder(), tiny_data)  # no checkpoint: the default 0.5
+    m = bm.evaluate_grounding(RedGrounder(), tiny_data)  # the grounder's own threshold
     _check_expected(m)
-    assert m["threshold"] == 0.5 and m["threshold_source"].startswith("default")
+    assert m["threshold"] == 0.5 and m["threshold_source"] == "the red grounder's"
 
 
 def test_threshold_moves_refusals(tiny_data):
@@ -166,9 +168,9 @@ def test_threshold_comes_from_the_checkpoint(tmp_path, tiny_data, encoder):
     from mapnav.robomap.model import load_model
 
     w = _save_tiny(tmp_path / "t.safetensors", {"train": {"refuse_threshold": 0.3, "loss": "bce"}})
-    assert bm.refuse_threshold(load_model(w)[1]) == (0.3, "checkpoint train config")
-    assert bm.refuse_threshold({"meta": {"step": 5}})[0] == 0.5
-    assert bm.refuse_threshold(None) == (0.5, "default (the checkpoint stores none)")
+    assert refuse_threshold(load_model(w)[1]) == (0.3, "checkpoint train config")
+    assert refuse_threshold({"meta": {"step": 5}})[0] == DEFAULT_REFUSE_THRESHOLD
+    assert refuse_threshold(None) == (DEFAULT_REFUSE_THRESHOLD, "default (the checkpoint stores none)")
     m = bm.evaluate_grounding(RobomapGrounder(weights=w, text_encoder=encoder), tiny_data)
     assert m["threshold"] == 0.3 and m["threshold_source"] == "checkpoint train config" and m["samples"] == 7
     assert 0.0 <= m["overall"]["mass_in_region"] <= 1.0

@@ -7,7 +7,7 @@ import pytest
 import torch
 
 from mapnav.errors import MapnavError
-from mapnav.robomap import synthesis
+from mapnav.tasks import synthesis
 from mapnav.robomap.dataset import (KIND_BOX, KIND_EMPTY, KIND_MASK, KIND_POINTS, GroundingDataset, Sample,
                                     photometric_augment, write_shard)
 

@@ -10,7 +10,8 @@ from shapely.geometry import Point, box
 
 from mapnav.sim.env import SimEnv
 from mapnav.sim.generators import GAP, GENERATORS, START_CLEARANCE
-from mapnav.sim.world import DEFAULT_WORLD, ROBOT_RADIUS, load_world, world_files
+from mapnav.sim.catalogue import DEFAULT_WORLD, load_world, world_files
+from mapnav.sim.world import ROBOT_RADIUS
 
 SEEDS = range(50)
 

@@ -168,7 +168,7 @@ def test_oracle_grounder_heatmap_is_the_mask():
 def test_real_pybullet_frame():
     pytest.importorskip("pybullet")
     from mapnav.sim.env import SimEnv
-    from mapnav.sim.world import load_world
+    from mapnav.sim.catalogue import load_world
 
     world = load_world("sweepers")
     start = world.start_pose

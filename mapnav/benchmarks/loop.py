@@ -145,7 +145,7 @@ def bench_world(case, grounder, trained: bool, frames: int, planner_names: list[
     from mapnav.mapping.projection import project_heatmap
     from mapnav.navigator import NavConfig, Navigator
     from mapnav.sim.env import SimEnv
-    from mapnav.sim.world import load_world
+    from mapnav.sim.catalogue import load_world
     from mapnav.tasks.oracle import OracleGrounder
     from planners import GridCostmap, grid_astar, plan
 
@@ -241,12 +241,9 @@ def goto_peak_rss(case, weights: Path, trained: bool, max_time_s: float) -> dict
     args = ["goto", case.instruction, "--world", case.world, "--seed", str(case.seed),
             "--start", ",".join(f"{v:.4f}" for v in case.start_pose.as_tuple()), "--json",
             "--max-time", f"{max_time_s:g}"]
-    if trained:
-        cmd = [sys.executable, "-m", "mapnav.cli", *args]
-    else:  # the same command with the grounder pointed at the fresh sim-small checkpoint
-        code = ("import sys; from pathlib import Path; import mapnav.robomap.grounder as g; "
-                "g.SHIPPED_WEIGHTS = Path(sys.argv[1]); from mapnav.cli import main; main(sys.argv[2:])")
-        cmd = [sys.executable, "-c", code, str(weights), *args]
+    if not trained:  # the same command with the fresh sim-small checkpoint
+        args += ["--weights", str(weights)]
+    cmd = [sys.executable, "-m", "mapnav.cli", *args]
     before = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
     t0 = time.perf_counter()
     proc = subprocess.run(cmd, capture_output=True, text=True, env={**os.environ, "PYTHONUNBUFFERED": "1"})

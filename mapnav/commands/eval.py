@@ -38,7 +38,8 @@ def parse_grounders(text: str) -> list[str]:
 
 def run_eval(suite: str, grounder: str = "robomap", workers: int = 1, out: Path | None = None,
              record: bool = False, progress: bool = True, log=print, weights: Path | None = None,
-             fresh: bool = False, backend: str = "local", address: str | None = None) -> dict:
+             fresh: bool = False, backend: str = "local", address: str | None = None,
+             config: Path | None = None) -> dict:
     """The whole command as a function tests can call: returns the summary."""
     from mapnav.backends import BACKENDS, make_backend
     from mapnav.episodes.evaluate import WORKER_DIED, make_results_dir, run_suite
@@ -52,6 +53,11 @@ def run_eval(suite: str, grounder: str = "robomap", workers: int = 1, out: Path 
     names = parse_grounders(grounder)
     if weights is not None and all(n == "oracle" for n in names):
         raise MapnavError("--weights is for the learned grounders (robomap, point), not the oracle")
+    nav = None
+    if config is not None:
+        from mapnav.nav.config import load_nav_config
+
+        nav = load_nav_config(config)  # a bad file fails before the suite loads (exit 2, file:line)
     s = load_suite(suite)
     out = out if out is not None else Path("runs") / "eval" / s.name
     if out.exists() and not out.is_dir():
@@ -65,7 +71,7 @@ def run_eval(suite: str, grounder: str = "robomap", workers: int = 1, out: Path 
     make_results_dir(out)  # an unwritable --out fails before anything is printed
     with make_backend(backend, workers, address, WORKER_DIED) as engine:  # a bad --address fails here
         return run_suite(s, names, out, workers=workers, record=record, progress=progress, log=log,
-                         weights=weights, fresh=fresh, backend=engine)
+                         weights=weights, fresh=fresh, backend=engine, nav=nav)
 
 
 def register(app: typer.Typer) -> None:
@@ -78,6 +84,8 @@ def register(app: typer.Typer) -> None:
                                  "when the weights and episodes match, else exit 2"),
         fresh: bool = typer.Option(False, "--fresh", help="remove OUT's earlier results and start over"),
         record: bool = typer.Option(False, "--record", help="write one rerun .rrd per episode to OUT/rrd/"),
+        config: Path = typer.Option(None, "--config", help="navigation settings YAML (see configs/nav/default.yaml); "
+                                    "each episode's time limit and seed apply on top"),
         weights: Path = typer.Option(None, "--weights", help="RoboMAP checkpoint for robomap/point (default: the shipped model)"),
         as_json: bool = typer.Option(False, "--json", help="print the summary as one JSON object on the last line"),
         backend: str = typer.Option("local", help="local (worker processes) | ray (one Ray task per episode)"),
@@ -90,7 +98,7 @@ def register(app: typer.Typer) -> None:
 
         log = (lambda m: print(m, file=sys.stderr))
         summary = run_eval(suite, grounder, workers, out, record, progress=sys.stderr.isatty() or not as_json,
-                           log=log, weights=weights, fresh=fresh, backend=backend, address=address)
+                           log=log, weights=weights, fresh=fresh, backend=backend, address=address, config=config)
         if as_json:
             print(json.dumps(summary))
         else:

@@ -1,6 +1,6 @@
 """`mapnav goto "INSTRUCTION"`: drive the robot to where the instruction says.
 
-Exit codes (DESIGN.md): 0 reached, 2 bad input, 3 refused, 4 failed. `--json` prints one JSON object
+Exit codes: 0 reached, 2 bad input, 3 refused, 4 failed. `--json` prints one JSON object
 on the last line of stdout.
 """
 
@@ -9,9 +9,15 @@ from __future__ import annotations
 import json
 import math
 import sys
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
+from typing import TYPE_CHECKING
+
 import typer
+
+if TYPE_CHECKING:
+    from mapnav.nav.config import NavConfig
 
 EXIT_CODES = {"reached": 0, "refused": 3, "failed": 4}
 
@@ -35,49 +41,77 @@ def parse_start(text: str | None):
     return Pose2D(*vals)
 
 
-def run_goto(instruction: str, world: str, seed: int = 0, start: str | None = None, grounder: str = "robomap",
-             planner: str = "rrtconnect", record: Path | None = None, max_time: float = 120.0, gui: bool = False,
-             log=print, weights: Path | None = None) -> dict:
+def _default_nav() -> "NavConfig":
+    from mapnav.nav.config import NavConfig
+
+    return NavConfig()
+
+
+@dataclass(frozen=True)
+class GotoRequest:
+    """Everything `mapnav goto` runs with. `nav.seed` is also the generated world's seed."""
+
+    instruction: str
+    world: str = "sweepers"  # a world name (`mapnav worlds`) or a world YAML file
+    start: str | None = None  # "x,y,yaw" (metres, radians); None: the world's start
+    grounder: str = "robomap"
+    weights: Path | None = None  # RoboMAP checkpoint for robomap/point (None: the shipped model)
+    record: Path | None = None  # rerun recording (.rrd)
+    gui: bool = False
+    nav: "NavConfig" = field(default_factory=_default_nav)
+
+
+def nav_config_for(config: Path | None = None, **overrides) -> "NavConfig":
+    """The navigation config: `config` (a YAML file, see configs/nav/default.yaml) or the defaults,
+    with the CLI flags that were given (not None) on top."""
+    from mapnav.errors import MapnavError
+    from mapnav.nav.config import NavConfig, load_nav_config
+
+    nav = load_nav_config(config) if config is not None else NavConfig()
+    max_time = overrides.get("max_time_s")
+    if max_time is not None and not (math.isfinite(max_time) and max_time > 0):
+        raise MapnavError(f"--max-time must be a positive number of seconds, got {max_time}")
+    given = {k: v for k, v in overrides.items() if v is not None}
+    return replace(nav, **given) if given else nav
+
+
+def run_goto(request: GotoRequest, log=print) -> dict:
     """The whole command as a function tests can call: returns the JSON-ready result."""
     from mapnav.errors import MapnavError
     from mapnav.grounding import grounder_names, make_grounder, validate_instruction
-    from mapnav.navigator import NavConfig, Navigator
+    from mapnav.navigator import Navigator
     from mapnav.sim.env import SimEnv
-    from mapnav.sim.world import load_world
+    from mapnav.sim.catalogue import load_world
 
-    instruction = validate_instruction(instruction)
-    if not (math.isfinite(max_time) and max_time > 0):
-        raise MapnavError(f"--max-time must be a positive number of seconds, got {max_time}")
-    from planners import PLANNERS
-
-    if planner not in PLANNERS:
-        raise MapnavError(f"unknown planner {planner!r}; valid planners: {', '.join(sorted(PLANNERS))}")
+    req = request
+    cfg = req.nav
+    instruction = validate_instruction(req.instruction)
+    grounder = req.grounder
     if grounder not in grounder_names():
         raise MapnavError(f"unknown grounder {grounder!r}; valid grounders: {', '.join(grounder_names())}")
-    if weights is not None and grounder == "oracle":
+    if req.weights is not None and grounder == "oracle":
         raise MapnavError("--weights is for the learned grounders (robomap, point), not the oracle")
-    w = load_world(world, seed)
-    start_pose = parse_start(start)
+    w = load_world(req.world, cfg.seed)
+    start_pose = parse_start(req.start)
     recorder = None
-    with SimEnv(w, gui=gui) as env:
+    with SimEnv(w, gui=req.gui) as env:
         env.reset(start_pose)
         start_pose = env.pose
         if grounder == "oracle":
             g = make_grounder("oracle", world=w, start=start_pose, frame_source=env.observe)
             g.spec_for(instruction)  # an instruction the oracle cannot parse fails here, before any output
         else:
-            g = make_grounder(grounder, **({"weights": weights} if weights is not None else {}))
-        cfg = NavConfig(planner=planner, max_time_s=max_time, seed=seed)
+            g = make_grounder(grounder, **({"weights": req.weights} if req.weights is not None else {}))
         understood = g.understand(instruction)
-        if record is not None:
+        if req.record is not None:
             from mapnav.replay import Recorder
 
-            recorder = Recorder(record, name=f"goto {instruction!r} in {w.name}", instruction=instruction,
+            recorder = Recorder(req.record, name=f"goto {instruction!r} in {w.name}", instruction=instruction,
                                 understood=understood.describe())
         try:
             nav = Navigator(env, g, cfg, observers=[recorder] if recorder is not None else [], log=log)
             log(f"goto: {instruction!r} in {w.name} from ({start_pose.x:.2f}, {start_pose.y:.2f}, "
-                f"{start_pose.yaw:.2f}) with the {grounder} grounder, {planner} planner")
+                f"{start_pose.yaw:.2f}) with the {grounder} grounder, {cfg.planner} planner")
             log(f"understood: {understood.describe()}")
             result = nav.run(instruction)
         except BaseException as exc:
@@ -87,11 +121,11 @@ def run_goto(instruction: str, world: str, seed: int = 0, start: str | None = No
         if recorder is not None:
             recorder.close()
     out = result.to_json()
-    out.update(instruction=instruction, world=w.name, seed=seed, planner=planner,
+    out.update(instruction=instruction, world=w.name, seed=cfg.seed, planner=cfg.planner,
                start=list(start_pose.as_tuple()), understood=understood.to_dict())
     out["distance_to_region"] = _distance_to_region(instruction, w, start_pose, result)
-    if record is not None:
-        out["record"] = str(record)
+    if req.record is not None:
+        out["record"] = str(req.record)
     return out
 
 
@@ -117,20 +151,21 @@ def register(app: typer.Typer) -> None:
     def goto_cmd(
         instruction: str = typer.Argument(..., help='where to go, e.g. "free space between the sweepers"'),
         world: str = typer.Option("sweepers", help="world name (see `mapnav worlds`) or a world YAML file"),
-        seed: int = typer.Option(0, help="seed for generated worlds and the planner"),
+        seed: int = typer.Option(None, help="seed for generated worlds and the planner (default: the config's, 0)"),
         start: str = typer.Option(None, help="start pose x,y,yaw (metres, radians); default: the world's"),
         grounder: str = typer.Option("robomap", help="robomap (the learned model) | point | oracle (ground truth, for measuring)"),
-        planner: str = typer.Option("rrtconnect", help="OMPL planner: rrtconnect, rrtstar, informed_rrtstar, bitstar, prmstar"),
+        planner: str = typer.Option(None, help="OMPL planner: rrtconnect (default), rrtstar, informed_rrtstar, bitstar, prmstar"),
+        config: Path = typer.Option(None, "--config", help="navigation settings YAML (see configs/nav/default.yaml); flags override it"),
         record: Path = typer.Option(None, help="write a rerun recording (.rrd) of the run"),
         weights: Path = typer.Option(None, "--weights", help="RoboMAP checkpoint for robomap/point (default: the shipped model)"),
-        max_time: float = typer.Option(120.0, help="simulated seconds before giving up"),
+        max_time: float = typer.Option(None, help="simulated seconds before giving up (default: the config's, 120)"),
         gui: bool = typer.Option(False, "--gui", help="open the PyBullet window (needs a display)"),
         as_json: bool = typer.Option(False, "--json", help="print one JSON object as the last line of stdout"),
     ) -> None:
         """Drive to where the instruction says; exit 0 reached, 2 bad input, 3 refused, 4 failed."""
         log = (lambda m: print(m, file=sys.stderr)) if as_json else print
-        out = run_goto(instruction, world, seed, start, grounder, planner, record, max_time, gui, log=log,
-                       weights=weights)
+        nav = nav_config_for(config, planner=planner, max_time_s=max_time, seed=seed)
+        out = run_goto(GotoRequest(instruction, world, start, grounder, weights, record, gui, nav), log=log)
         if as_json:
             print(json.dumps(out))
         else:

@@ -111,7 +111,7 @@ def register(app: typer.Typer) -> None:
         from mapnav.errors import MapnavError
         from mapnav.grounding import View, make_grounder, validate_instruction
         from mapnav.replay import heatmap_overlay
-        from mapnav.robomap.benchmark import refuse_threshold
+        from mapnav.robomap.model import refuse_threshold
 
         text = validate_instruction(instruction)
         if grounder not in IMAGE_GROUNDERS:

@@ -17,7 +17,7 @@ def register(app: typer.Typer) -> None:
         """Render the robot's start view beside a top-down map (walls, paths, objects, start, camera FOV)."""
         from mapnav.errors import MapnavError
         from mapnav.sim.show import save_show_png
-        from mapnav.sim.world import load_world
+        from mapnav.sim.catalogue import load_world
 
         if out.suffix.lower() != ".png":
             raise MapnavError(f"--out {out} must be a .png file")

@@ -13,7 +13,8 @@ def register(app: typer.Typer) -> None:
         from rich.table import Table
 
         from mapnav.sim.generators import GENERATORS
-        from mapnav.sim.world import DEFAULT_WORLD, load_world_file, world_files
+        from mapnav.sim.catalogue import DEFAULT_WORLD, world_files
+        from mapnav.sim.world import load_world_file
 
         table = Table(title="mapnav worlds")
         for col in ("name", "kind", "objects", "description"):

@@ -18,6 +18,7 @@ import signal
 import time
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 from mapnav.backends import LocalBackend, SharedFiles, TaskFailed, TasksFailed
 from mapnav.episodes.suite import Episode, Suite
@@ -36,6 +37,7 @@ class _Task:
     record_path: Path | None
     plot_path: Path | None
     weights: Path | None = None  # checkpoint for the learned grounders (None: the shipped one)
+    nav: Any = None  # mapnav.nav.config.NavConfig (None: the defaults); the episode sets time limit and seed
 
 
 _WORKER: dict = {}  # per worker process: grounder cache and torch thread count (set by _init_worker)
@@ -62,7 +64,7 @@ def _run_task(task: _Task, files: dict[str, Path]) -> dict:
         weights = files[WEIGHTS_FILES] / weights.name
     return run_episode(task.episode, task.grounder, task.time_limit_s, cache=_WORKER.setdefault("cache", {}),
                        threads=_WORKER.get("threads", 2), record_path=task.record_path, plot_path=task.plot_path,
-                       weights=weights, text_model_dir=files.get(TEXT_FILES))
+                       weights=weights, text_model_dir=files.get(TEXT_FILES), nav=task.nav)
 
 
 def model_files(grounders: list[str], weights: Path | None) -> SharedFiles:
@@ -119,7 +121,7 @@ class _Terminated(Exception):
 
 def run_suite(suite: Suite, grounders: list[str], out: Path, workers: int = 1, record: bool = False,
               progress: bool = True, log=print, weights: Path | None = None, fresh: bool = False,
-              backend=None) -> dict:
+              backend=None, nav=None) -> dict:
     """Run every (grounder, episode) not yet in out/episodes.jsonl (with these weights and this episode
     content; `fresh` first removes what an earlier run wrote); write summary, report, plots.
 
@@ -127,7 +129,7 @@ def run_suite(suite: Suite, grounders: list[str], out: Path, workers: int = 1, r
     after its retry (Ray) are listed in the summary's "task_failures" and not written: a re-run retries them."""
     from mapnav.episodes.plots import plot_success_by_relation
     from mapnav.episodes.report import summarise, write_report
-    from mapnav.episodes.resume import episode_sha256, finished_keys, weights_sha256
+    from mapnav.episodes.resume import episode_sha256, finished_keys, nav_sha256, weights_sha256
 
     make_results_dir(out)
     results = out / RESULTS_FILE
@@ -136,7 +138,8 @@ def run_suite(suite: Suite, grounders: list[str], out: Path, workers: int = 1, r
     weights_by_grounder = {g: weights_sha256(g, weights) for g in grounders}
     episode_hashes = {ep.id: episode_sha256(ep, suite.time_limit(ep)) for ep in suite.episodes}
     done_rows = read_results(results)
-    done = finished_keys(done_rows, suite, weights_by_grounder, results)  # a mismatch stops here, nothing written
+    nav_hash = nav_sha256(nav)
+    done = finished_keys(done_rows, suite, weights_by_grounder, results, nav_hash)  # a mismatch stops here, nothing written
     # A torn last line from a killed run would corrupt the next append: rewrite the good rows first.
     if results.is_file() and len(done_rows) != len(results.read_text(encoding="utf-8").splitlines()):
         write_text_atomic(results, "".join(json.dumps(r, sort_keys=True) + "\n" for r in done_rows))
@@ -146,7 +149,7 @@ def run_suite(suite: Suite, grounders: list[str], out: Path, workers: int = 1, r
 
     def fingerprinted(row: dict) -> dict:
         return {**row, "weights_sha256": weights_by_grounder[row["grounder"]],
-                "episode_sha256": episode_hashes[row["id"]]}
+                "episode_sha256": episode_hashes[row["id"]], **({"nav_sha256": nav_hash} if nav_hash else {})}
     tasks = []
     for g in grounders:
         for ep in suite.episodes:
@@ -156,7 +159,7 @@ def run_suite(suite: Suite, grounders: list[str], out: Path, workers: int = 1, r
             if rec is not None:
                 make_results_dir(rec.parent)
             tasks.append(_Task(ep, g, suite.time_limit(ep), rec, out / "plots" / g / f"{ep.id}.png",
-                               _resolved_weights(g, weights)))
+                               _resolved_weights(g, weights), nav))
     skipped = len(grounders) * len(suite.episodes) - len(tasks)
     if skipped:
         log(f"eval: {skipped} episode(s) already in {results}, {len(tasks)} to run")

@@ -4,7 +4,8 @@ A row is keyed on (grounder, episode id) and carries two fingerprints: `weights_
 the checkpoint a learned grounder ran with (None for the oracle), and `episode_sha256`, a hash of the
 episode's content (world, seed, start, instruction, goal, expect and its time limit). A re-run into
 the same results directory skips a (grounder, id) only when both fingerprints match; any row that
-does not match (other weights, an edited episode, an episode no longer in the suite, a row written
+does not match (other weights, another --config navigation config (rows run with one carry
+`nav_sha256`), an edited episode, an episode no longer in the suite, a row written
 before rows carried fingerprints) stops the run with one line naming it, and `--fresh` starts over.
 """
 
@@ -47,12 +48,23 @@ def weights_sha256(grounder: str, weights: Path | None) -> str | None:
     return file_sha256(weights)
 
 
+def nav_sha256(nav) -> str | None:
+    """sha256 of a navigation config (mapnav.nav.config.NavConfig) given with --config; None for the defaults."""
+    import dataclasses
+
+    from mapnav.nav.config import NavConfig
+
+    if nav is None or nav == NavConfig():
+        return None
+    return hashlib.sha256(json.dumps(dataclasses.asdict(nav), sort_keys=True, default=str).encode()).hexdigest()
+
+
 def _short(sha: str | None) -> str:
     return "none" if sha is None else sha[:12]
 
 
 def finished_keys(rows: Iterable[dict], suite: Suite, weights_by_grounder: dict[str, str | None],
-                  results: Path) -> set[tuple[str, str]]:
+                  results: Path, nav: str | None = None) -> set[tuple[str, str]]:
     """The (grounder, id) pairs of `rows` that a run of `suite` may skip. Raises MapnavError (exit 2)
     naming the first row that belongs to another run: its grounder's weights differ from this run's,
     its episode changed or left the suite, or it carries no fingerprints. Rows of grounders this run
@@ -74,5 +86,8 @@ def finished_keys(rows: Iterable[dict], suite: Suite, weights_by_grounder: dict[
         if g in weights_by_grounder and row["weights_sha256"] != weights_by_grounder[g]:
             raise MapnavError(f"{where} was run with other {g} weights (sha256 {_short(row['weights_sha256'])} "
                               f"there, {_short(weights_by_grounder[g])} now); {hint}")
+        if row.get("nav_sha256") != nav:
+            raise MapnavError(f"{where} was run with another navigation config (--config; sha256 "
+                              f"{_short(row.get('nav_sha256'))} there, {_short(nav)} now); {hint}")
         keys.add((g, eid))
     return keys

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 import time
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -89,12 +90,14 @@ def make_episode_grounder(name: str, episode: Episode, world, env, cache: dict[s
 
 def run_episode(episode: Episode, grounder: str, time_limit_s: float, *, cache: dict[str, Any] | None = None,
                 threads: int = 2, record_path: Path | None = None, plot_path: Path | None = None,
-                world_kind_of=None, weights: Path | None = None, text_model_dir: Path | None = None) -> dict:
-    """Run `episode` with the named grounder; returns the JSON-ready results row."""
+                world_kind_of=None, weights: Path | None = None, text_model_dir: Path | None = None,
+                nav=None) -> dict:
+    """Run `episode` with the named grounder; returns the JSON-ready results row. `nav`: the
+    navigation config (mapnav.nav.config.NavConfig; None: the defaults) under the episode's time limit and seed."""
     from mapnav.episodes.truemap import region_field
     from mapnav.nav.config import NavConfig
     from mapnav.sim.env import SimEnv
-    from mapnav.sim.world import load_world
+    from mapnav.sim.catalogue import load_world
     from mapnav.tasks.regions import evaluate
 
     cache = {} if cache is None else cache
@@ -117,7 +120,7 @@ def run_episode(episode: Episode, grounder: str, time_limit_s: float, *, cache: 
             recorder = Recorder(record_path, name=f"{episode.id} ({grounder}): {episode.instruction!r}",
                                 instruction=episode.instruction, understood=understood.describe())
             observers.append(recorder)
-        cfg = NavConfig(max_time_s=time_limit_s, seed=episode.seed)
+        cfg = replace(nav or NavConfig(), max_time_s=time_limit_s, seed=episode.seed)
         nav = Navigator(env, g, cfg, observers=observers)
         try:
             result = nav.run(episode.instruction)

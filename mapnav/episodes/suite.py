@@ -1,4 +1,4 @@
-"""Episode files: a validated YAML list of scripted episodes (DESIGN.md's episode-file contract).
+"""Episode files: a validated YAML list of scripted episodes (the format is below).
 
     episodes:
       - {id: sweepers-between, world: sweepers, seed: 0, start: [1.5, 4.0, 0.0],
@@ -117,17 +117,18 @@ def resolve_suite(name_or_path: str | Path) -> Path:
 
 
 def _episode_where(source: str, root, index: int, field: str | None = None) -> str:
-    from mapnav.sim.world import _line_of
+    from mapnav.yamlfile import line_of
 
     loc: tuple[Any, ...] = ("episodes", index) + ((field,) if field else ())
-    line = _line_of(root, loc)
+    line = line_of(root, loc)
     return f"{source}:{line}" if line else source
 
 
 def check_episode_in_world(ep: Episode, where: str, worlds: dict) -> None:
     """MapnavError (one line, prefixed by `where`) unless the episode's world loads, its start is free and
     its goal suits its expect there; `worlds` caches loaded worlds by (name, seed)."""
-    from mapnav.sim.world import ROBOT_RADIUS, load_world
+    from mapnav.sim.catalogue import load_world
+    from mapnav.sim.world import ROBOT_RADIUS
 
     key = (ep.world, ep.seed)
     if key not in worlds:
@@ -160,7 +161,7 @@ def check_episode_in_world(ep: Episode, where: str, worlds: dict) -> None:
 
 def suite_from_yaml(text: str, source: str = "<suite>", path: Path | None = None) -> Suite:
     """Validate an episode file's text into a Suite; every mistake is one MapnavError line."""
-    from mapnav.sim.world import format_validation_error, parse_yaml
+    from mapnav.yamlfile import format_validation_error, parse_yaml
     from mapnav.tasks.spec import goal_spec_from_data
 
     data, root = parse_yaml(text, source)

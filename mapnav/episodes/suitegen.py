@@ -28,7 +28,7 @@ MAX_SEEDS = 2000  # per kind, before giving up on an episode no generated world 
 
 def mirror_episodes(source: Suite, first_seed: int, split: str) -> list[Episode]:
     """Episodes with `source`'s (goal, expect) list, each in a generated world from first_seed on."""
-    from mapnav.sim.world import load_world
+    from mapnav.sim.catalogue import load_world
     from mapnav.tasks.phrasings import phrase
 
     pending: dict[str, list[Episode]] = {"indoor": [], "outdoor": []}

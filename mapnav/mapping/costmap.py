@@ -50,17 +50,14 @@ import math
 from dataclasses import dataclass, fields
 
 import numpy as np
+from planners.costmap import FREE as FREE_SPACE  # Nav2's cost values: the planners own them
+from planners.costmap import INSCRIBED, LETHAL, MAX_INFLATED
+from planners.costmap import UNKNOWN as NO_INFORMATION
 
 from mapnav.errors import MapnavError
 from mapnav.mapping.projection import pixel_rays, resize_to_frame
 from mapnav.sim.frame import Frame
 from mapnav.sim.world import ROBOT_RADIUS
-
-FREE_SPACE = 0
-MAX_INFLATED = 252
-INSCRIBED = 253
-LETHAL = 254
-NO_INFORMATION = 255
 
 CELL_UNKNOWN = -1  # occupancy states of the obstacle layer (int8)
 CELL_FREE = 0

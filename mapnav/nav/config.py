@@ -1,24 +1,32 @@
-"""The navigator's settings: one frozen `NavConfig`."""
+"""The navigator's settings: one frozen `NavConfig` nesting each part's own config.
+
+Each default is defined once, by the part that uses it: `CostmapConfig` (mapping.costmap),
+`FollowerConfig` (control.follower), `GoalSelectionConfig` and the refusal settings `RefusalPolicy` (goals), the planner's
+name (planners.DEFAULT_PLANNER). `configs/nav/default.yaml` documents every field; `load_nav_config`
+reads such a file (any subset of the fields) with one line naming file and line for every mistake.
+"""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from planners.registry import DEFAULT_PLANNER, PLANNERS
+
+from mapnav.control.follower import FollowerConfig
+from mapnav.errors import MapnavError
+from mapnav.goals import GoalSelectionConfig, RefusalPolicy
+from mapnav.mapping.costmap import CostmapConfig
 
 
 @dataclass(frozen=True)
 class NavConfig:
-    planner: str = "rrtconnect"
+    planner: str = DEFAULT_PLANNER  # a name in planners.PLANNERS
     planning_budget_s: float | None = None  # planners.plan's time_budget_s (rrtconnect: a watchdog; None: its default)
     max_time_s: float = 120.0  # simulated seconds for the whole episode
     control_dt: float = 0.1  # s per control step (10 Hz)
     reground_every_s: float = 1.0  # re-observe and re-ground while driving
     map_half_extent_m: float = 32.0  # the costmap is a square of this half-size around the start
-    k_candidates: int = 8
-    min_separation_m: float = 1.0  # NMS between candidate peaks
-    refusal_threshold: float | None = None  # None: the grounder's own (`Grounder.refuse_threshold`)
-    look_around_views: int = 6
-    closer_look_ratio: float = 0.5  # below threshold after looking around, but >= this x it: drive closer first
-    closer_look_m: float = 1.5  # ... until a view clears the threshold or the goal is this near
     goal_tolerance_m: float = 0.15
     refine_within_m: float = 2.5  # re-place the goal from the fused map when this close to it (closer views)
     max_refinements: int = 3  # per candidate (and twice as many re-placements of a goal the map blocked)
@@ -29,3 +37,35 @@ class NavConfig:
     anchor_margin_m: float = 1.0  # ... grown by this much are where the goal may be (CostMap.anchor)
     seed: int = 0
     max_wall_s: float | None = 900.0  # wall-clock guard on top of max_time_s (None: off); a hung run fails
+    costmap: CostmapConfig = field(default_factory=CostmapConfig)
+    follower: FollowerConfig = field(default_factory=FollowerConfig)
+    goals: GoalSelectionConfig = field(default_factory=GoalSelectionConfig)
+    refusal: RefusalPolicy = field(default_factory=RefusalPolicy)  # threshold None: the grounder's own
+
+    def __post_init__(self) -> None:
+        if self.planner not in PLANNERS:
+            raise MapnavError(f"unknown planner {self.planner!r}; valid planners: {', '.join(sorted(PLANNERS))}")
+        if self.planning_budget_s is not None and not self.planning_budget_s > 0:
+            raise MapnavError(f"navigation planning_budget_s must be > 0 or null, got {self.planning_budget_s}")
+        for name in ("max_time_s", "control_dt", "reground_every_s", "map_half_extent_m",
+                     "goal_tolerance_m", "refine_within_m"):
+            value = getattr(self, name)
+            if not (value > 0 and value < float("inf")):
+                raise MapnavError(f"navigation {name} must be a positive number, got {value}")
+        for name in ("max_refinements", "max_fallbacks", "max_recoveries"):
+            if getattr(self, name) < 0:
+                raise MapnavError(f"navigation {name} must be >= 0, got {getattr(self, name)}")
+        if not 0.0 <= self.fade_ratio <= 1.0:
+            raise MapnavError(f"navigation fade_ratio must be in [0, 1], got {self.fade_ratio}")
+        if self.max_wall_s is not None and not self.max_wall_s > 0:
+            raise MapnavError(f"navigation max_wall_s must be > 0 or null, got {self.max_wall_s}")
+
+
+def load_nav_config(path: str | Path, base: NavConfig | None = None) -> NavConfig:
+    """A NavConfig from a YAML file: the fields it gives over `base` (default: NavConfig()).
+
+    Unknown key, wrong type, bad value, missing file: one MapnavError line naming file and line."""
+    from mapnav.yamlfile import dataclass_from_data, read_yaml_file
+
+    data, root, source = read_yaml_file(path, "navigation config")
+    return dataclass_from_data(NavConfig, data, source, root, base=base)

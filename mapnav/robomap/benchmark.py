@@ -30,8 +30,8 @@ import numpy as np
 
 from mapnav.errors import MapnavError
 from mapnav.grounding import View
+from mapnav.robomap.model import refuse_threshold
 
-DEFAULT_THRESHOLD = 0.5
 BATCH = 32
 THREADS = 2
 BENCH_CACHE_NAME = "bench-grounding-v2"  # v2: relation-balanced, with view geometry and ground labels
@@ -43,38 +43,26 @@ HELDOUT_VIEWS = 10
 HELDOUT_SEED_OFFSET = 1000
 
 
-# --- thresholds --------------------------------------------------------------------------------------
-
-def refuse_threshold(checkpoint: dict[str, Any] | None) -> tuple[float, str]:
-    """(threshold, where it came from) from a checkpoint's JSON doc (model.save_model / train.py)."""
-    meta = (checkpoint or {}).get("meta") or {}
-    for source, holder in (("checkpoint meta", meta), ("checkpoint train config", meta.get("train") or {})):
-        value = holder.get("refuse_threshold")
-        if isinstance(value, (int, float)) and 0.0 <= float(value) <= 1.0:
-            return float(value), source
-    return DEFAULT_THRESHOLD, "default (the checkpoint stores none)"
-
-
 # --- evaluation --------------------------------------------------------------------------------------
 
 def _model_and_text(model_or_grounder, text_encoder):
-    """(RoboMapModel or None, text encoder, grounder or None, checkpoint doc or None).
+    """(RoboMapModel or None, text encoder, grounder or None, (threshold, where it came from)).
 
     The robomap grounder is scored through its model in batches (the same heatmaps); any other
-    Grounder per sample through `predict`."""
+    Grounder per sample through `predict`, with its own `refuse_threshold`."""
     from mapnav.grounding import Grounder
     from mapnav.robomap.grounder import PointGrounder, RobomapGrounder
     from mapnav.robomap.model import RoboMapModel
 
     g = model_or_grounder
     if isinstance(g, RoboMapModel):
-        return g, text_encoder, None, None
+        return g, text_encoder, None, refuse_threshold(None)
     if isinstance(g, RobomapGrounder):
-        return g.model, text_encoder or g.text, None, g.checkpoint
+        return g.model, text_encoder or g.text, None, refuse_threshold(g.checkpoint)
     if isinstance(g, PointGrounder):
-        return None, None, g, g.checkpoint
+        return None, None, g, refuse_threshold(g.checkpoint)
     if isinstance(g, Grounder):
-        return None, None, g, None
+        return None, None, g, (float(g.refuse_threshold), f"the {g.name} grounder's")
     raise MapnavError(f"cannot evaluate a {type(g).__name__}: pass a RoboMapModel or a Grounder")
 
 
@@ -139,7 +127,7 @@ def evaluate_grounding(model_or_grounder, data_dir: str | Path, split: str = "va
 
     `model_or_grounder`: a RoboMapModel (needs `text_encoder`, else MiniLM is loaded), a RobomapGrounder
     (its model and encoder are used, batched), or any object with `predict(rgb, text) -> Heatmap` (per
-    sample, e.g. the point grounder). `threshold` None: the checkpoint's refuse_threshold, else 0.5.
+    sample, e.g. the point grounder). `threshold` None: the checkpoint's (or the grounder's) refuse_threshold.
     `wording` "train": every instruction re-worded with a TRAIN template of its spec (`train_wordings`).
     Returns the dict described in the module docstring, plus `threshold_source` and `seconds`.
     """
@@ -149,13 +137,13 @@ def evaluate_grounding(model_or_grounder, data_dir: str | Path, split: str = "va
 
     from mapnav.robomap.grounder import PointGrounder, RobomapGrounder
 
-    model, encoder, grounder, doc = _model_and_text(model_or_grounder, text_encoder)
+    model, encoder, grounder, own = _model_and_text(model_or_grounder, text_encoder)
     learned = model_or_grounder if isinstance(model_or_grounder, (RobomapGrounder, PointGrounder)) else None
     robomap = learned.robomap if isinstance(learned, PointGrounder) else learned
     if threshold is None and robomap is not None and robomap.conditioning is not None:
         threshold, source = robomap.refuse_threshold, "text-side conditioning (calibrated on val)"
     elif threshold is None:
-        threshold, source = refuse_threshold(doc)
+        threshold, source = own
     else:
         source = "given"
     if not 0.0 <= float(threshold) <= 1.0:
@@ -315,7 +303,7 @@ def timing(model, repeats: int = 20, world: str = "sweepers") -> dict[str, Any]:
 
     from mapnav.robomap.decoder import AdaptiveHeatmapDecoder, DecoderConfig, build_decoder
     from mapnav.sim.env import SimEnv
-    from mapnav.sim.world import load_world
+    from mapnav.sim.catalogue import load_world
 
     prev = torch.get_num_threads()
     torch.set_num_threads(THREADS)

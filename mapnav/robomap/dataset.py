@@ -41,7 +41,7 @@ import numpy as np
 import torch
 
 from mapnav.errors import MapnavError
-from mapnav.robomap import synthesis
+from mapnav.tasks import synthesis
 
 FORMAT = "mapnav-grounding-shards"
 VERSION = 1

@@ -70,7 +70,7 @@ class RobomapGrounder(Grounder):
     def refuse_threshold(self) -> float:
         """The refusal threshold on the peak value, calibrated on val: with the text side's conditioning,
         its calibration; else the checkpoint's (calibrated when training ended)."""
-        from mapnav.robomap.benchmark import refuse_threshold
+        from mapnav.robomap.model import refuse_threshold
 
         if self.conditioning is not None:
             return float(self.conditioning["refuse_threshold"])
@@ -146,7 +146,7 @@ class PointGrounder(Grounder):
         self.robomap.prepare(instructions)
 
     def predict(self, view: View, instruction: str) -> Heatmap:
-        from mapnav.robomap.synthesis import point_heatmap
+        from mapnav.tasks.synthesis import point_heatmap
 
         rgb = _check_rgb(as_view(view).rgb)
         peak = Heatmap(self.robomap.heatmap_224(rgb, instruction)).peak

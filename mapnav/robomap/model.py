@@ -208,6 +208,19 @@ def verify_pinned(weights: Path, required: bool) -> None:
                               "was changed or corrupted; reinstall it or re-pin a file you trust")
 
 
+def refuse_threshold(checkpoint: dict[str, Any] | None) -> tuple[float, str]:
+    """(threshold, where it came from) from a checkpoint's JSON doc (save_model / train.py): the one
+    calibrated on val when training ended, else the training config's, else the Grounder default."""
+    from mapnav.grounding import DEFAULT_REFUSE_THRESHOLD
+
+    meta = (checkpoint or {}).get("meta") or {}
+    for source, holder in (("checkpoint meta", meta), ("checkpoint train config", meta.get("train") or {})):
+        value = holder.get("refuse_threshold")
+        if isinstance(value, (int, float)) and 0.0 <= float(value) <= 1.0:
+            return float(value), source
+    return DEFAULT_REFUSE_THRESHOLD, "default (the checkpoint stores none)"
+
+
 def load_model(weights: Path, map_location: str = "cpu") -> tuple[RoboMapModel, dict[str, Any]]:
     """Rebuild the model from weights.json and fill it from weights.safetensors, checking names and shapes
     (and, for pinned files, their sha256)."""

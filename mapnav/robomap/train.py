@@ -23,9 +23,7 @@ import torch
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
 from mapnav.errors import MapnavError
-
-DEFAULT_SHIP = Path(__file__).parent / "weights" / "robomap-sim-small.safetensors"
-
+from mapnav.grounding import DEFAULT_REFUSE_THRESHOLD
 
 class TrainConfig(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
@@ -49,7 +47,7 @@ class TrainConfig(BaseModel):
     val_every: int = 500
     val_samples: int = 512
     checkpoint_every: int = 250
-    refuse_threshold: float = 0.5
+    refuse_threshold: float = DEFAULT_REFUSE_THRESHOLD  # val monitoring only; the shipped one is calibrated
     out: Path = Path("runs/sim-small")
     ship: Path | None = None  # where the final fp16 model goes (None: OUT/final.safetensors only)
 
@@ -85,7 +83,7 @@ CONFIG_KINDS = ("grounding", "text", "ground_stream")  # `kind:` in a training c
 
 def _read_config(path: Path) -> tuple[dict, Any]:
     from mapnav.fileio import read_text_file
-    from mapnav.sim.world import parse_yaml
+    from mapnav.yamlfile import parse_yaml
 
     path = Path(path)
     if not path.is_file():
@@ -108,7 +106,7 @@ def config_kind(path: Path) -> str:
 def validated_config(path: Path, cls, overrides: dict, kind: str = "grounding"):
     """Read and validate a training config as `cls`; every mistake is one MapnavError naming the file,
     line and field."""
-    from mapnav.sim.world import _line_of
+    from mapnav.yamlfile import line_of
 
     raw, root = _read_config(path)
     if raw.get("kind", "grounding") != kind:
@@ -121,7 +119,7 @@ def validated_config(path: Path, cls, overrides: dict, kind: str = "grounding"):
         err = exc.errors()[0]
         loc = tuple(err["loc"])
         field = ".".join(str(x) for x in loc) or "(root)"
-        line = _line_of(root, loc) if loc and loc[0] not in overrides else None
+        line = line_of(root, loc) if loc and loc[0] not in overrides else None
         where = f" (line {line})" if line else ""
         msg = "unknown key" if err["type"] == "extra_forbidden" else err["msg"]
         raise MapnavError(f"{path}: field {field!r}: {msg}{where}") from None

@@ -1,7 +1,7 @@
 """The robot: a differential-drive base of our own, described by a URDF generated in code.
 
 Why our own: husky.urdf is skid-steer and reaches only 30-60 % of a commanded turn rate; a two-wheel
-base with frictionless casters tracks (v, omega) closely under VELOCITY_CONTROL (see NOTES.md).
+base with frictionless casters tracks (v, omega) closely under VELOCITY_CONTROL.
 
 Geometry (base frame = the point between the wheel axles, x forward, y left, z up):
 a cylinder of radius `ROBOT_RADIUS` (0.2 m), two driven wheels on the y axis, two frictionless

@@ -1,4 +1,4 @@
-"""World descriptions: a validated YAML format, the registry of named worlds, and their geometry.
+"""World descriptions: a validated YAML format and their geometry (the named worlds: mapnav.sim.catalogue).
 
 A world is data: bounds, floor, walls, paths (outdoor polylines with a width) and objects with a
 category, a pose and a size. Everything else (PyBullet bodies, ground-truth regions, the true map for
@@ -10,9 +10,8 @@ from __future__ import annotations
 import math
 from functools import cached_property
 from pathlib import Path
-from typing import Any, Literal
+from typing import Literal
 
-import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from mapnav.errors import MapnavError
@@ -224,50 +223,9 @@ class World(_Strict):
 # ---- loading --------------------------------------------------------------------------------
 
 
-def _line_of(node: yaml.Node | None, loc: tuple[Any, ...]) -> int | None:
-    """1-based line of the YAML node at a pydantic error location (the deepest one that exists)."""
-    line = node.start_mark.line + 1 if node is not None else None
-    for key in loc:
-        if isinstance(node, yaml.MappingNode):
-            nxt = next(((k, v) for k, v in node.value if k.value == key), None)
-            if nxt is None:
-                break
-            line, node = nxt[0].start_mark.line + 1, nxt[1]
-        elif isinstance(node, yaml.SequenceNode) and isinstance(key, int) and key < len(node.value):
-            node = node.value[key]
-            line = node.start_mark.line + 1
-        else:
-            break
-    return line
-
-
-def format_validation_error(err: ValidationError, source: str, root: yaml.Node | None) -> str:
-    """One line: `file:line: field.path: message` for the first error."""
-    e = err.errors()[0]
-    loc = tuple(x for x in e["loc"] if not (isinstance(x, str) and x.startswith("function-")))
-    line = _line_of(root, loc)
-    where = f"{source}:{line}" if line else source
-    field = ".".join(str(x) for x in loc) or "(top level)"
-    msg = e["msg"]
-    if e["type"] == "extra_forbidden":
-        msg = "unknown key"
-    return f"{where}: {field}: {msg}"
-
-
-def parse_yaml(text: str, source: str) -> tuple[Any, yaml.Node | None]:
-    """Parse YAML text into (data, node tree); malformed YAML is a MapnavError with the line."""
-    try:
-        root = yaml.compose(text, Loader=yaml.SafeLoader)
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        where = f"{source}:{mark.line + 1}" if mark is not None else source
-        problem = getattr(exc, "problem", None) or str(exc)
-        raise MapnavError(f"{where}: malformed YAML: {problem}") from None
-    return data, root
-
-
 def world_from_yaml(text: str, source: str = "<world>") -> World:
+    from mapnav.yamlfile import format_validation_error, parse_yaml
+
     data, root = parse_yaml(text, source)
     if not isinstance(data, dict):
         raise MapnavError(f"{source}: a world file must be a YAML mapping")
@@ -282,41 +240,6 @@ def load_world_file(path: str | Path) -> World:
 
     path = Path(path)
     return world_from_yaml(read_text_file(path, "world file"), str(path))
-
-
-def worlds_dir() -> Path:
-    """Where the shipped world files are: the installed package data, else the source tree."""
-    from mapnav.fileio import shipped_dir
-
-    return shipped_dir("worlds")
-
-
-def world_files() -> dict[str, Path]:
-    """Name -> YAML file for every hand-made world (name = file stem)."""
-    return {p.stem: p for p in sorted(worlds_dir().rglob("*.yaml"))}
-
-
-DEFAULT_WORLD = "sweepers"
-
-
-def world_names() -> list[str]:
-    from mapnav.sim.generators import GENERATORS
-
-    return sorted(world_files()) + sorted(GENERATORS)
-
-
-def load_world(name: str, seed: int = 0) -> World:
-    """A world by registry name (a shipped file or a seeded generator) or by path to a YAML file."""
-    from mapnav.sim.generators import GENERATORS
-
-    if name in GENERATORS:
-        return GENERATORS[name](seed)
-    files = world_files()
-    if name in files:
-        return load_world_file(files[name])
-    if name.endswith((".yaml", ".yml")) or "/" in name:
-        return load_world_file(name)
-    raise MapnavError(f"unknown world {name!r}; valid worlds: {', '.join(world_names())}")
 
 
 def yaw_between(a: XY, b: XY) -> float:

@@ -17,7 +17,7 @@ from mapnav.geometry import Pose2D
 from mapnav.grounding import (
     Grounder, Heatmap, Understanding, View, as_view, register_grounder, understanding_of, validate_instruction,
 )
-from mapnav.robomap.synthesis import mask_heatmap
+from mapnav.tasks.synthesis import mask_heatmap
 from mapnav.sim.frame import Frame
 from mapnav.sim.world import World
 from mapnav.tasks.masks import region_mask

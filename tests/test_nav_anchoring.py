@@ -17,7 +17,7 @@ from mapnav.grounding import Grounder
 from mapnav.nav.decision import view_relative_relation
 from mapnav.navigator import REACHED, NavConfig, Navigator
 from mapnav.sim.env import SimEnv
-from mapnav.sim.world import load_world
+from mapnav.sim.catalogue import load_world
 from mapnav.tasks.oracle import OracleGrounder
 from mapnav.tasks.phrasings import parse
 from mapnav.tasks.regions import evaluate

@@ -98,7 +98,9 @@ def test_heads_shapes():
 def test_short_training_learns_and_checkpoints_round_trip(tmp_path):
     cfg = U.TextTrainConfig(steps=60, batch_size=32, pool=600, val_samples=100, val_every=60, width=32, layers=1,
                             heads=2, ff=64, out=tmp_path / "t.safetensors")
-    model, metrics = U.train_text_side(cfg, progress=False)
+    from mapnav.robomap.text_training import train_text_side
+
+    model, metrics = train_text_side(cfg, progress=False)
     assert metrics["val"]["relation"] > 1.5 / len(U.RELATION_CLASSES)  # well above chance after 60 steps
     loaded, doc = U.load_text_side(tmp_path / "t.safetensors")
     assert doc["config"]["width"] == 32 and doc["meta"]["train_config"]["steps"] == 60
@@ -167,7 +169,7 @@ def test_shipped_conditioning_was_chosen_on_val_and_holds_its_refusal_bounds():
 def test_oracle_understands_its_spec():
     from mapnav.grounding import make_grounder
     from mapnav.sim.env import SimEnv
-    from mapnav.sim.world import load_world
+    from mapnav.sim.catalogue import load_world
 
     world = load_world("sweepers")
     with SimEnv(world) as env:

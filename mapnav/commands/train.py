@@ -33,7 +33,8 @@ def register(app: typer.Typer) -> None:
         from mapnav.robomap.train import config_kind, load_train_config, train
 
         if config_kind(config) == "text":
-            from mapnav.robomap.understanding import load_text_train_config, train_text_side
+            from mapnav.robomap.text_training import train_text_side
+            from mapnav.robomap.understanding import load_text_train_config
 
             tcfg = load_text_train_config(config, out=out, steps=steps)
             _, metrics = train_text_side(tcfg)

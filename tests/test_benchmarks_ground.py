@@ -50,7 +50,7 @@ def test_composed_rules_on_true_object_masks_land_in_the_true_region():
     from mapnav.mapping.ground import GROUND_GRID, Lifter, ViewGeometry, rasterise
     from mapnav.robomap.composed import compose_ground
     from mapnav.sim.env import SimEnv
-    from mapnav.sim.world import load_world
+    from mapnav.sim.catalogue import load_world
     from mapnav.tasks.masks import object_pixels
     from mapnav.tasks.phrasings import parse
     from mapnav.tasks.regions import evaluate

@@ -71,7 +71,7 @@ def robomap_rows(base, composed=None, stream=None) -> dict[str, tuple[GroundFn, 
     """The robomap, point, composed and robomap-ground rows over one image model (`base`, a
     RobomapGrounder): each (view, text) heatmap is computed once and shared by the rows, which build
     their ground heatmaps exactly as their grounders' predict_ground does (`ground_from_heatmaps`)."""
-    from mapnav.robomap.synthesis import point_heatmap
+    from mapnav.tasks.synthesis import point_heatmap
 
     def heat(sample: ViewSample, text: str) -> np.ndarray:
         if text not in sample.heatmaps:
@@ -135,7 +135,7 @@ def evaluate_ground(grounders: dict[str, tuple[GroundFn, float]], data_dir: str 
     """
     from mapnav.robomap.benchmark import _progress_bar, _select
     from mapnav.robomap.dataset import VIEW_ARRAYS, GroundingDataset, load_shard, unpack_ground, unpack_mask
-    from mapnav.robomap.synthesis import mask_heatmap
+    from mapnav.tasks.synthesis import mask_heatmap
 
     ds = GroundingDataset(Path(data_dir), split)
     chosen = _select(len(ds), max_samples)

@@ -27,7 +27,7 @@ CASES = [
      "valid worlds: fenced_cones"),
     ("goto-unknown-planner", ["goto", "go to the chair", "--grounder", "oracle", "--planner", "astar9"],
      "valid planners: bitstar"),
-    ("goto-unknown-grounder", ["goto", "go to the chair", "--grounder", "magic"], "valid grounders: oracle, point"),
+    ("goto-unknown-grounder", ["goto", "go to the chair", "--grounder", "magic"], "valid grounders: composed, oracle, point, robomap"),
     ("goto-world-malformed", ["goto", "go to the chair", "--grounder", "oracle", "--world", "F/world_malformed.yaml"],
      "world_malformed.yaml:4: malformed YAML"),
     ("goto-world-schema", ["goto", "go to the chair", "--grounder", "oracle", "--world", "F/world_schema.yaml"],

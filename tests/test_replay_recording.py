@@ -18,23 +18,10 @@ from mapnav.navigator import NavConfig, Navigator
 from mapnav.sim.env import SimEnv
 from mapnav.sim.catalogue import load_world
 from mapnav.sim.world import load_world_file
+from test_navigator import _PreferRight  # the fenced-rug fallback grounder, shared
 
 FIXTURES = Path(__file__).parent / "fixtures"
 MAX_BYTES_PER_SIM_S = 120_000  # measured 58-95 kB per simulated second on these runs; 3x less than before
-
-
-class _PreferRight(Grounder):
-    """The oracle's heatmap with the image's left half at 0.8: the fenced rug (right) ranks first."""
-
-    name = "oracle-prefer-right"
-
-    def __init__(self, oracle) -> None:
-        self.oracle = oracle
-
-    def predict(self, view, instruction):
-        values = self.oracle.predict(view, instruction).values.copy()
-        values[:, : values.shape[1] // 2] *= 0.8
-        return Heatmap(values)
 
 
 class _Unsure(Grounder):

@@ -30,6 +30,7 @@ BACKENDS = ("local", "ray")
 RAY_INSTALL_HINT = "pip install 'mapnav[ray]' (in a checkout: pip install -e '.[ray]')"
 RAY_RETRIES = 1  # a failed Ray task runs once more before it is reported
 RAY_CONNECT_TIMEOUT_S = 5.0
+RAY_CANCEL_GRACE_S = 3.0  # how long an interrupted task has to stop before its worker is killed
 RAY_OBJECT_STORE_BYTES = 1 << 30  # a Ray started in-process: room for a run's shared files and results
 
 SharedFiles = dict[str, tuple[Path, list[str]]]  # name -> (folder, file names relative to it)
@@ -253,12 +254,31 @@ class RayBackend:
                         yield emitted, ready.pop(emitted)
                         emitted += 1
         except BaseException:  # Ctrl-C, SIGTERM, an error in the caller (GeneratorExit): stop the rest
-            for ref in reversed(list(pending)):  # the queued ones first, so none starts on a freed CPU
-                try:
-                    ray.cancel(ref, force=True)
-                except Exception:  # a Ray already going down (Ctrl-C reaches its processes too)
-                    pass
+            _cancel(list(pending))
             raise
+
+
+def _cancel(refs: list) -> None:
+    """Drop the queued tasks and interrupt the running ones; kill the workers of those still running after
+    RAY_CANCEL_GRACE_S. Force-cancelling a task whose reply is already on its way can abort the driver
+    inside Ray ("Tried to complete task that was not pending"), so every task is first asked to stop."""
+    import ray
+
+    def cancel_each(batch: list, force: bool) -> None:
+        for ref in reversed(batch):  # the queued ones first, so none starts on a freed CPU
+            try:
+                ray.cancel(ref, force=force)
+            except Exception:  # a Ray already going down (Ctrl-C reaches its processes too)
+                pass
+
+    if not refs:
+        return
+    cancel_each(refs, force=False)
+    try:
+        _, left = ray.wait(refs, num_returns=len(refs), timeout=RAY_CANCEL_GRACE_S)
+    except Exception:
+        return
+    cancel_each(left, force=True)
 
 
 def _one_line(exc: BaseException) -> str:

@@ -5,16 +5,17 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from mapnav.benchmarks.ground import evaluate_ground, hit
+from mapnav.benchmarks.ground import evaluate_ground
+from mapnav.mapping.ground import peak_in_region
 
 
-def test_hit_allows_one_cell_and_no_more():
+def test_peak_in_region_allows_one_cell_and_no_more():
     region = np.zeros((8, 8), bool)
     region[4, 4] = True
     for ij, expect in (((4, 4), True), ((5, 5), True), ((3, 4), True), ((6, 4), False), ((2, 2), False)):
         v = np.zeros((8, 8), np.float32)
         v[ij] = 1.0
-        assert hit(v, region) is expect, ij
+        assert peak_in_region(v, region) is expect, ij
 
 
 @pytest.fixture(scope="module")
@@ -69,4 +70,4 @@ def test_composed_rules_on_true_object_masks_land_in_the_true_region():
         truth = rasterise(evaluate(spec, world, world.start_pose).geometry, lifter.T_world_ground, GROUND_GRID)
         values = compose_ground(lifter, np.full(frame.shape, 0.8, np.float32), spec, object_heat)
         assert values.max() == pytest.approx(0.8)
-        assert hit(values, truth), text
+        assert peak_in_region(values, truth), text

@@ -10,11 +10,8 @@ import mapnav
 
 ROOT = Path(mapnav.__file__).resolve().parent
 INDEPENDENT_OF_ROBOMAP = ("mapnav.sim", "mapnav.tasks", "mapnav.mapping")
-# The one cycle not yet broken (it landed with the ground-plane stream, after this test): ground_stream reads
-# SHIPPED_STREAM from ground_train and understood_spec from composed, ground_train reads benchmarks.ground.hit.
-# Listed by name so that any other cycle fails, and so does this entry once the cycle is broken.
-KNOWN_CYCLES = [["mapnav.benchmarks.ground", "mapnav.robomap.composed", "mapnav.robomap.ground_stream",
-                 "mapnav.robomap.ground_train"]]
+# Cycles tolerated by name (none): any cycle not listed fails, and so does a listed one that is gone.
+KNOWN_CYCLES: list[list[str]] = []
 
 
 def _module_name(path: Path) -> str:

@@ -28,6 +28,8 @@ from typing import Any, Callable
 import numpy as np
 
 from mapnav.errors import MapnavError
+from mapnav.mapping.ground import peak_in_region
+from mapnav.robomap.grounder import object_text
 
 ABSENT = "absent"
 ROBOMAP_ROWS = ("robomap", "point", "composed", "robomap-ground")  # the rows `robomap_rows` builds
@@ -90,18 +92,10 @@ def robomap_rows(base, composed=None, stream=None) -> dict[str, tuple[GroundFn, 
     for name, g in (("composed", composed), ("robomap-ground", stream)):
         if g is not None:
             def run(sample, text, g=g):
-                from mapnav.robomap.ground_stream import object_text
-
                 return g.ground_from_heatmaps(sample.lifter, heat(sample, text), g.spec_for(text),
                                               lambda cat: heat(sample, object_text(cat)))
             rows[name] = (run, g.refuse_threshold)
     return rows
-
-
-def hit(values: np.ndarray, region: np.ndarray) -> bool:
-    """Whether the argmax of values [rows, cols] lies within one cell (3 x 3) of a True cell of region."""
-    i, j = np.unravel_index(int(np.argmax(values)), values.shape)
-    return bool(region[max(i - 1, 0): i + 2, max(j - 1, 0): j + 2].any())
 
 
 def _summary(rows: dict[str, list[tuple[float, float]]], threshold: float) -> dict[str, Any]:
@@ -163,13 +157,12 @@ def evaluate_ground(grounders: dict[str, tuple[GroundFn, float]], data_dir: str 
                 sample = cache[f]
                 rel, text = str(d["relation"][j]), str(d["text"][j])
                 region = unpack_ground(d["ground_bits"][j])
-                for name, (fn, _) in grounders.items():
-                    values = fn(sample, text)
-                    rows[name][rel].append((hit(values, region) if rel != ABSENT else 0.0, float(values.max())))
+                scored = {name: fn(sample, text) for name, (fn, _) in grounders.items()}
                 if oracle:
-                    values = sample.lifter.lift(mask_heatmap(unpack_mask(d["eval_bits"][j]), 1.5))
-                    rows["oracle (projected)"][rel].append((hit(values, region) if rel != ABSENT else 0.0,
-                                                            float(values.max())))
+                    scored["oracle (projected)"] = sample.lifter.lift(mask_heatmap(unpack_mask(d["eval_bits"][j]), 1.5))
+                for name, values in scored.items():
+                    rows[name][rel].append((peak_in_region(values, region) if rel != ABSENT else 0.0,
+                                            float(values.max())))
                 if bar is not None:
                     bar[0].advance(bar[1], 1)
     finally:

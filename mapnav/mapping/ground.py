@@ -9,7 +9,9 @@ is +y beside it, wherever the chair stands: the same shape at every range and be
 `lift` carries an image-space heatmap onto the grid the way the costmap's affordance layer does:
 floor cells look their centre up in the image (dense at every range; occluded cells are not observed)
 and pixels on objects land on the cell of the surface point they show (per-cell max).
-`rasterise` turns a world-frame shapely geometry (a goal region) into the grid's cells.
+`rasterise` turns a world-frame shapely geometry (a goal region) into the grid's cells, and
+`peak_in_region` scores a ground heatmap against such cells (the ground benchmark's and the relation
+stream's validation score).
 """
 
 from __future__ import annotations
@@ -185,3 +187,9 @@ def grid_range_bearing(grid: GroundGrid = GROUND_GRID) -> tuple[np.ndarray, np.n
     x, y = np.broadcast_arrays(*grid.centres())
     return np.hypot(x, y).astype(np.float32), np.arctan2(y, x).astype(np.float32)
 
+
+
+def peak_in_region(values: np.ndarray, region: np.ndarray) -> bool:
+    """Whether the argmax of values [rows, cols] lies within one cell (3 x 3) of a True cell of region."""
+    i, j = np.unravel_index(int(np.argmax(values)), values.shape)
+    return bool(region[max(i - 1, 0): i + 2, max(j - 1, 0): j + 2].any())

@@ -22,8 +22,8 @@ import math
 
 import numpy as np
 
-from mapnav.grounding import register_grounder
-from mapnav.robomap.grounder import RobomapGrounder
+from mapnav.grounding import register_grounder, understood_spec
+from mapnav.robomap.grounder import RobomapGrounder, object_text
 
 OBJECT_MIN_HEAT = 0.2  # an object blob's cells are >= max(this, half the heatmap's peak)
 
@@ -120,23 +120,6 @@ def compose_ground(lifter, instruction_heat: np.ndarray, spec, object_heat) -> n
     return (inside * (conf / float(inside.max()))).astype(np.float32)  # peak = the model's confidence
 
 
-def understood_spec(grounder, instruction: str):
-    """The goal spec the words ask for: the grounder's `understand` when it names a relation and its
-    objects, else the task templates' parser; None when neither reads them."""
-    from mapnav.grounding import validate_instruction
-    from mapnav.tasks.phrasings import parse
-    from mapnav.tasks.spec import GoalSpec
-
-    text = validate_instruction(instruction)
-    u = grounder.understand(text)
-    if u.relation is not None and u.relation != "absent" and u.objects:
-        try:
-            return GoalSpec(relation=u.relation, objects=list(u.objects))
-        except ValueError:
-            pass
-    return parse(text)
-
-
 @register_grounder("composed")
 class ComposedGrounder(RobomapGrounder):
     """RoboMAP's object heatmaps lifted to perceived footprints + the spec's region rules (see module doc)."""
@@ -152,7 +135,6 @@ class ComposedGrounder(RobomapGrounder):
     def predict_ground(self, view, instruction: str):
         from mapnav.grounding import GroundHeatmap, as_view
         from mapnav.mapping.ground import GROUND_GRID, Lifter, ViewGeometry
-        from mapnav.robomap.ground_stream import object_text
 
         view = as_view(view)
         if view.depth is None:  # a plain image: the navigator projects predict()

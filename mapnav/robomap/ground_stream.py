@@ -23,21 +23,22 @@ peak), so the refusal threshold calibrated for the image model keeps its meaning
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass
+from pathlib import Path
 
 import numpy as np
 import torch
 from torch import nn
 
-from mapnav.grounding import GroundHeatmap, as_view, register_grounder
+from mapnav.grounding import GroundHeatmap, as_view, register_grounder, understood_spec
 from mapnav.mapping.ground import GROUND_GRID, GroundGrid, Lifter
-from mapnav.robomap.grounder import RobomapGrounder
+from mapnav.robomap.grounder import RobomapGrounder, object_text
 from mapnav.tasks.spec import RELATIONS
 
 STREAM_RELATIONS = tuple(RELATIONS) + ("unknown",)  # conditioning classes
 UNKNOWN_INDEX = len(STREAM_RELATIONS) - 1
-OBJECT_TEMPLATE = "go to the {noun}"  # a TRAIN template: what the image model is asked to find an object by
 IN_CHANNELS = 9  # instruction, object A, object B, floor seen, object hits, x, y, cos bearing, sin bearing
 STREAM_FORMAT = "mapnav-ground-stream"
+SHIPPED_STREAM = Path(__file__).parent / "weights" / "robomap-ground-stream.safetensors"
 
 
 @dataclass(frozen=True)
@@ -45,13 +46,6 @@ class StreamConfig:
     width: int = 32  # channels at 1/2 resolution; 2x at 1/4
     blocks: int = 2  # residual blocks per resolution
     dilations: tuple[int, ...] = (1, 2, 4)  # of the 1/4-resolution blocks (receptive field for "between")
-
-
-def object_text(category: str) -> str:
-    """The instruction the image model is asked for an object's heatmap with."""
-    from mapnav.sim.categories import CATEGORIES
-
-    return OBJECT_TEMPLATE.format(noun=CATEGORIES[category].noun)
 
 
 def relation_index(relation: str | None) -> int:
@@ -150,7 +144,6 @@ def region_loss(logits: torch.Tensor, region: torch.Tensor) -> torch.Tensor:
 def save_stream(stream: RelationStream, path, meta: dict) -> None:
     """fp16 safetensors + a JSON sidecar (format, config, meta)."""
     import json
-    from pathlib import Path
 
     from safetensors.torch import save_file
 
@@ -166,7 +159,6 @@ def save_stream(stream: RelationStream, path, meta: dict) -> None:
 
 def load_stream(path) -> tuple[RelationStream, dict]:
     import json
-    from pathlib import Path
 
     from mapnav.errors import MapnavError
     from mapnav.robomap.model import read_safetensors
@@ -198,16 +190,10 @@ class RobomapGroundGrounder(RobomapGrounder):
     name = "robomap-ground"
 
     def __init__(self, weights=None, stream_weights=None, threads: int = 2, text_encoder=None) -> None:
-        from pathlib import Path
-
-        from mapnav.robomap.ground_train import SHIPPED_STREAM
-
         super().__init__(weights=weights, threads=threads, text_encoder=text_encoder)
         self.stream, self.stream_doc = load_stream(Path(stream_weights) if stream_weights else SHIPPED_STREAM)
 
     def spec_for(self, instruction: str):
-        from mapnav.robomap.composed import understood_spec
-
         return understood_spec(self, instruction)
 
     def ground_from_heatmaps(self, lifter: Lifter, instruction_heat: np.ndarray, spec, object_heat) -> np.ndarray:
@@ -240,5 +226,5 @@ class RobomapGroundGrounder(RobomapGrounder):
 
 
 __all__ = ["IN_CHANNELS", "RelationStream", "RobomapGroundGrounder", "STREAM_RELATIONS", "StreamConfig", "coordinate_channels",
-           "ground_values", "load_stream", "object_text", "region_loss", "relation_index", "save_stream",
+           "ground_values", "load_stream", "region_loss", "relation_index", "save_stream",
            "stream_inputs"]

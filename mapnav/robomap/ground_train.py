@@ -9,7 +9,7 @@ batches of stored grids: minutes on two cores.
 Recipe: AdamW, warm-up then cosine decay, spatial softmax cross-entropy against the spec's whole
 region; the relation conditioning is replaced by "unknown" in `unknown_rate` of the samples so that the
 stream also works when nothing is understood. bf16 autocast when `bf16` (measured per run: both step
-times go in metrics). Validation: ground peak-in-region (mapnav.benchmarks.ground.hit) on the val
+times go in metrics). Validation: ground peak-in-region (mapnav.mapping.ground.peak_in_region) on the val
 features; the best val checkpoint is the final one.
 """
 
@@ -19,13 +19,14 @@ import json
 import math
 import time
 from pathlib import Path
+
 import numpy as np
 import torch
 from pydantic import BaseModel, ConfigDict, Field
 
 from mapnav.errors import MapnavError
-
-SHIPPED_STREAM = Path(__file__).parent / "weights" / "robomap-ground-stream.safetensors"
+from mapnav.mapping.ground import peak_in_region
+from mapnav.robomap.grounder import object_text
 
 
 class StreamTrainConfig(BaseModel):
@@ -105,7 +106,6 @@ def precompute(data_dir: Path, split: str, heatmaps: ImageHeatmaps, out_file: Pa
     floor-seen and object-hit grids (uint8 [F, 2, rows, cols]). Skipped when OUT_FILE exists."""
     from mapnav.mapping.ground import Lifter, ViewGeometry
     from mapnav.robomap.dataset import VIEW_ARRAYS, GroundingDataset, load_shard
-    from mapnav.robomap.ground_stream import object_text
 
     out_file = Path(out_file)
     if out_file.is_file():
@@ -197,7 +197,6 @@ class StreamData:
 
 def evaluate_stream(stream, data: StreamData, batch: int = 64, bf16: bool = False) -> dict:
     """Ground peak-in-region (3 x 3 tolerance) overall and per relation on precomputed val grids."""
-    from mapnav.benchmarks.ground import hit
     from mapnav.robomap.ground_stream import STREAM_RELATIONS
 
     stream.eval()
@@ -209,7 +208,7 @@ def evaluate_stream(stream, data: StreamData, batch: int = 64, bf16: bool = Fals
             regions = data.regions(idx).numpy()
             for k, i in enumerate(idx):
                 rel = STREAM_RELATIONS[int(data.relation[i])]
-                hits.setdefault(rel, []).append(float(hit(logits[k], regions[k])))
+                hits.setdefault(rel, []).append(float(peak_in_region(logits[k], regions[k])))
     per = {r: float(np.mean(v)) for r, v in sorted(hits.items())}
     allh = [h for v in hits.values() for h in v]
     return {"peak_in_region": float(np.mean(allh)) if allh else float("nan"), "per_relation": per,

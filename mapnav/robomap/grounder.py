@@ -16,9 +16,16 @@ import numpy as np
 
 from mapnav.errors import MapnavError
 from mapnav.grounding import Grounder, Heatmap, Understanding, View, as_view, register_grounder, validate_instruction
+from mapnav.sim.categories import CATEGORIES
 
 SHIPPED_WEIGHTS = Path(__file__).parent / "weights" / "robomap-sim-small.safetensors"
 MODEL_SIZE = 224
+OBJECT_TEMPLATE = "go to the {noun}"  # a TRAIN template: what the image model is asked to find an object by
+
+
+def object_text(category: str) -> str:
+    """The instruction the image model is asked for an object's heatmap with."""
+    return OBJECT_TEMPLATE.format(noun=CATEGORIES[category].noun)
 
 
 def _check_rgb(rgb: np.ndarray) -> np.ndarray:

@@ -118,28 +118,47 @@ FAMILIES: dict[str, tuple[str, tuple[str, ...]]] = {
 }
 
 
-# family -> validation templates: wordings in neither FAMILIES split, for val data and calibration.
+# family -> validation templates: wordings in neither FAMILIES split, for val data and calibration. The
+# first three of each family were the first val split; the rest are harder on purpose, so that val
+# still tells text sides apart once the first three are read perfectly: superlatives after the noun or
+# as plain adjectives ("the {obj} near you", "the distant {obj}", "the {obj} at the back", which share
+# words with near and behind), carrier nouns that also word free space ("the free space to the left of
+# ..."), and between worded by what divides or flanks the spot.
 VAL_FAMILIES: dict[str, tuple[str, ...]] = {
-    "at": ("get yourself to the {obj}", "roll over to the {obj}", "i need you at the {obj}"),
-    "near": ("stay close to the {obj}", "go somewhere by the {obj}", "be near the {obj}"),
+    "at": ("get yourself to the {obj}", "roll over to the {obj}", "i need you at the {obj}",
+           "come over to the {obj}"),
+    "near": ("stay close to the {obj}", "go somewhere by the {obj}", "be near the {obj}",
+             "the floor next to the {obj}"),
     "between_same": ("move in between the {objs}", "find the gap between the {objs}",
-                     "go to the middle of the two {objs}"),
+                     "go to the middle of the two {objs}", "the floor dividing the two {objs}",
+                     "the free space separating the {objs}", "the spot flanked by the {objs}"),
     "between_pair": ("move in between the {a} and the {b}", "find the gap between the {a} and the {b}",
-                     "the middle ground between the {a} and the {b}"),
-    "left_of": ("head to the left side of the {obj}", "pull up on the left of the {obj}", "go left of the {obj}"),
+                     "the middle ground between the {a} and the {b}", "the floor dividing the {a} from the {b}",
+                     "the spot with the {a} on one side and the {b} on the other",
+                     "the space that separates the {a} and the {b}"),
+    "left_of": ("head to the left side of the {obj}", "pull up on the left of the {obj}", "go left of the {obj}",
+                "the free space to the left of the {obj}", "the open floor on the {obj}'s left"),
     "right_of": ("head to the right side of the {obj}", "pull up on the right of the {obj}",
-                 "go right of the {obj}"),
+                 "go right of the {obj}", "the free space to the right of the {obj}",
+                 "the open floor on the {obj}'s right"),
     "in_front_of": ("get in front of the {obj}", "the side of the {obj} facing you",
-                    "pull up in front of the {obj}"),
-    "behind": ("get behind the {obj}", "the side of the {obj} away from you", "pull up behind the {obj}"),
-    "nearest": ("the {obj} that is nearest", "go to the nearest {obj} you can see", "the {obj} closest to you"),
+                    "pull up in front of the {obj}", "the {obj}'s front side", "the spot facing the {obj}"),
+    "behind": ("get behind the {obj}", "the side of the {obj} away from you", "pull up behind the {obj}",
+               "the {obj}'s back side", "the spot past the {obj}"),
+    "nearest": ("the {obj} that is nearest", "go to the nearest {obj} you can see", "the {obj} closest to you",
+                "the {obj} near you", "the close {obj}", "go to the {obj} that is closest by",
+                "the first {obj} you come to"),
     "farthest": ("the {obj} furthest from you", "the {obj} that is farthest away",
-                 "go to the farthest {obj} you can see"),
+                 "go to the farthest {obj} you can see", "the {obj} at the back", "the distant {obj}",
+                 "the back {obj}", "the {obj} way out there"),
     "along_distance": ("walk {d} {unit} along the {path}", "proceed {d} {unit} down the {path}",
-                       "go forward {d} {unit} on the {path}"),
-    "along_end": ("follow the {path} all the way", "go along the {path} to the end", "take the {path} to its end"),
-    "free_space_area": ("find an open spot on the {obj}", "go stand on the {obj}", "the clear part of the {obj}"),
-    "free_space_room": ("find an empty area", "go to some open floor", "any clear space in the room"),
+                       "go forward {d} {unit} on the {path}", "keep to the {path} for {d} {unit}, then stop"),
+    "along_end": ("follow the {path} all the way", "go along the {path} to the end", "take the {path} to its end",
+                  "go wherever the {path} leads"),
+    "free_space_area": ("find an open spot on the {obj}", "go stand on the {obj}", "the clear part of the {obj}",
+                        "somewhere free on the {obj}"),
+    "free_space_room": ("find an empty area", "go to some open floor", "any clear space in the room",
+                        "somewhere with nothing in the way"),
 }
 
 

@@ -95,6 +95,30 @@ def test_heads_shapes():
     assert long_ids.shape[1] == U.MAX_TOKENS
 
 
+def test_minilm_layers_are_minilm_and_tuned_layers_start_as_its_top_ones():
+    """`minilm_layer` filled from the pinned weights reproduces the sentence encoder (mean-pooled over
+    all six layers); a text side that fine-tunes the top layer starts exactly where frozen MiniLM is."""
+    from mapnav.robomap.text import TextEncoder
+
+    texts = ["go behind the chair", "free space between the benches and more words than that"]
+    words = U.WordPieces()
+    x, pad = words(texts, frozen=6)
+    keep = (~pad).float()[..., None]
+    mine = torch.nn.functional.normalize((x * keep).sum(1) / keep.sum(1), dim=-1)
+    ref = torch.nn.functional.normalize(torch.from_numpy(TextEncoder().encode(texts)), dim=-1)
+    assert torch.allclose(mine, ref, atol=1e-4)
+    side = U.TextSide(U.TextSideConfig(width=32, layers=1, heads=2, ff=64, minilm_layers=6, tuned_layers=1)).eval()
+    side.init_tuned(words)
+    below, pad5 = words(texts, frozen=side.cfg.frozen_layers)
+    with torch.inference_mode():
+        top = side.tuned[0](below, src_key_padding_mask=pad5)
+    assert torch.allclose(top[~pad], x[~pad], atol=1e-4)
+    with pytest.raises(ValueError):
+        U.TextSide(U.TextSideConfig(minilm_layers=1, tuned_layers=2))
+    with pytest.raises(ValueError):
+        U.TextTrainConfig(minilm_layers=1, tuned_layers=2)
+
+
 def test_short_training_learns_and_checkpoints_round_trip(tmp_path):
     cfg = U.TextTrainConfig(steps=60, batch_size=32, pool=600, val_samples=100, val_every=60, width=32, layers=1,
                             heads=2, ff=64, out=tmp_path / "t.safetensors")

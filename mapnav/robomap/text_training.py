@@ -15,7 +15,7 @@ import time
 import torch
 
 from mapnav.robomap.understanding import (
-    TextSide, TextTrainConfig, WordPieces, conditioning_text, labels, read_understandings, save_text_side, score, template_texts, training_pool,
+    EMBED_DIM, TextSide, TextTrainConfig, WordPieces, conditioning_text, labels, read_understandings, save_text_side, score, template_texts, training_pool,
 )
 
 
@@ -31,12 +31,23 @@ def train_text_side(cfg: TextTrainConfig, progress: bool = True, words: WordPiec
     ids, pad = words.ids([t for t, _ in pool])
     y_rel = torch.tensor([labels(s)[0] for _, s in pool])
     y_ref = torch.tensor([labels(s)[1] for _, s in pool])
+    frozen = cfg.side.frozen_layers
+    feats = None
+    if frozen:  # MiniLM's frozen layers run once over the pool, not every step
+        feats = torch.zeros(*ids.shape, EMBED_DIM, dtype=torch.half)
+        for lo in range(0, len(pool), 256):
+            keep = int((~pad[lo: lo + 256]).sum(1).max())
+            feats[lo: lo + 256, :keep] = words.features(ids[lo: lo + 256, :keep], pad[lo: lo + 256, :keep], frozen).half()
     val = template_texts("val", cfg.val_samples, cfg.seed + 1)
     model = TextSide(cfg.side)
-    decay = [p for p in model.parameters() if p.ndim >= 2]
-    rest = [p for p in model.parameters() if p.ndim < 2]
-    opt = torch.optim.AdamW([{"params": decay, "weight_decay": cfg.weight_decay}, {"params": rest, "weight_decay": 0}],
-                            lr=cfg.lr)
+    model.init_tuned(words)
+    tuned = {id(p) for p in model.tuned.parameters()}
+    groups = []
+    for is_tuned, lr in ((False, cfg.lr), (True, cfg.tuned_lr)):
+        mine = [p for p in model.parameters() if (id(p) in tuned) == is_tuned]
+        groups += [{"params": [p for p in mine if p.ndim >= 2], "weight_decay": cfg.weight_decay, "base_lr": lr},
+                   {"params": [p for p in mine if p.ndim < 2], "weight_decay": 0.0, "base_lr": lr}]
+    opt = torch.optim.AdamW([g for g in groups if g["params"]], lr=cfg.lr)
     gen = torch.Generator().manual_seed(cfg.seed)
     history = []
     bar = None
@@ -51,14 +62,15 @@ def train_text_side(cfg: TextTrainConfig, progress: bool = True, words: WordPiec
     best = None  # (val relation + referent accuracy, step, state)
     try:
         for step in range(cfg.steps):
-            lr = cfg.lr * min(1.0, (step + 1) / cfg.warmup_steps)
-            lr *= 0.5 * (1 + math.cos(math.pi * min(1.0, step / cfg.steps))) * 0.98 + 0.02
+            scale = min(1.0, (step + 1) / cfg.warmup_steps)
+            scale *= 0.5 * (1 + math.cos(math.pi * min(1.0, step / cfg.steps))) * 0.98 + 0.02
             for g in opt.param_groups:
-                g["lr"] = lr
+                g["lr"] = g["base_lr"] * scale
             idx = torch.randint(len(pool), (cfg.batch_size,), generator=gen)
             b_pad = pad[idx]
             keep = int((~b_pad).sum(1).max())
-            _, rel, ref = model(words.embed(ids[idx, :keep]), b_pad[:, :keep])
+            x = words.embed(ids[idx, :keep]) if feats is None else feats[idx, :keep].float()
+            _, rel, ref = model(x, b_pad[:, :keep])
             loss = nn.functional.cross_entropy(rel, y_rel[idx]) + nn.functional.cross_entropy(
                 ref.reshape(-1, ref.shape[-1]), y_ref[idx].reshape(-1))
             opt.zero_grad(set_to_none=True)
@@ -94,7 +106,8 @@ def train_text_side(cfg: TextTrainConfig, progress: bool = True, words: WordPiec
             pin_weights(out)  # the loader checks the pin of a shipped file, calibration included
         if cfg.calibrate_image is not None and cfg.calibrate_data is not None:
             metrics["conditioning"] = calibrate_conditioning(out, cfg.calibrate_image, cfg.calibrate_data,
-                                                             cfg.min_confidence_candidates, progress=progress)
+                                                             cfg.min_confidence_candidates, cfg.max_false_refusal,
+                                                             progress=progress)
             save_text_side(model, out, meta=metrics)
             if is_shipped(out):
                 pin_weights(out)
@@ -162,8 +175,11 @@ def calibrate_conditioning(text_weights: Path, image_weights: Path, val_dir: Pat
     best = max(names[1:], key=lambda n: scores[n])
     if scores[best] <= scores["as_worded"]:
         return report  # not better on val: the image model keeps hearing the words as said
-    cal = threshold_from_peaks([p for pr, p, _ in results[best] if pr], [p for pr, p, _ in results[best] if not pr],
-                               max_false_refusal)
+    present = [p for pr, p, _ in results[best] if pr]
+    absent = [p for pr, p, _ in results[best] if not pr]
+    cal = threshold_from_peaks(present, absent, max_false_refusal)
+    report["refusal_tradeoff"] = {f"{b:g}": threshold_from_peaks(present, absent, b)  # what other bounds would give
+                                  for b in (0.06, 0.07, 0.08, 0.085, 0.09, 0.1)}
     report.update(chosen=float(best), min_confidence=float(best), refuse_threshold=cal["refuse_threshold"],
                   calibration=cal, image_sha256=sha256_file(Path(image_weights)), image_weights=Path(image_weights).name)
     return report

@@ -27,7 +27,7 @@ from typing import Any
 
 import numpy as np
 import torch
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, model_validator
 from torch import nn
 
 from mapnav.errors import MapnavError
@@ -41,6 +41,7 @@ REFERENT_CLASSES: tuple[str, ...] = (NONE,) + tuple(sorted(CATEGORIES)) + ("path
 SLOTS = 2
 MAX_TOKENS = 32
 EMBED_DIM = 384
+MINILM_LAYERS, MINILM_HEADS, MINILM_FF = 6, 12, 1536
 TEXT_FORMAT = "mapnav-text-side"
 SHIPPED_TEXT = Path(__file__).parent / "weights" / "robomap-text.safetensors"
 
@@ -59,18 +60,57 @@ def labels(spec: GoalSpec) -> tuple[int, tuple[int, ...]]:
 # --- MiniLM's frozen word pieces --------------------------------------------------------------------
 
 
+def minilm_layer(dropout: float = 0.1) -> nn.TransformerEncoderLayer:
+    """One MiniLM (BERT) transformer layer as torch's encoder layer: post-norm, exact GELU, 12 heads."""
+    return nn.TransformerEncoderLayer(EMBED_DIM, MINILM_HEADS, MINILM_FF, dropout, activation="gelu",
+                                      layer_norm_eps=1e-12, batch_first=True, norm_first=False)
+
+
+def minilm_layer_state(weights: dict[str, torch.Tensor], i: int) -> dict[str, torch.Tensor]:
+    """MiniLM's layer i (`encoder.layer.i.*` in its model.safetensors) as `minilm_layer()`'s state dict."""
+    w = {k[len(f"encoder.layer.{i}."):]: v.float() for k, v in weights.items() if k.startswith(f"encoder.layer.{i}.")}
+    att = "attention.self."
+    return {
+        "self_attn.in_proj_weight": torch.cat([w[f"{att}{n}.weight"] for n in ("query", "key", "value")]),
+        "self_attn.in_proj_bias": torch.cat([w[f"{att}{n}.bias"] for n in ("query", "key", "value")]),
+        "self_attn.out_proj.weight": w["attention.output.dense.weight"],
+        "self_attn.out_proj.bias": w["attention.output.dense.bias"],
+        "norm1.weight": w["attention.output.LayerNorm.weight"], "norm1.bias": w["attention.output.LayerNorm.bias"],
+        "linear1.weight": w["intermediate.dense.weight"], "linear1.bias": w["intermediate.dense.bias"],
+        "linear2.weight": w["output.dense.weight"], "linear2.bias": w["output.dense.bias"],
+        "norm2.weight": w["output.LayerNorm.weight"], "norm2.bias": w["output.LayerNorm.bias"],
+    }
+
+
 class WordPieces:
-    """Instruction strings -> MiniLM's frozen input embeddings [B, L, 384] and a padding mask [B, L].
+    """Instruction strings -> MiniLM's frozen features [B, L, 384] and a padding mask [B, L].
 
     The tokenizer (`tokenizer.json`) and the embedding layer (word + position + type embeddings and
-    their LayerNorm, from `model.safetensors`) are read from the pinned MiniLM files on first use; no
-    transformer layer runs, so a batch costs a table lookup.
+    their LayerNorm, from `model.safetensors`) are read from the pinned MiniLM files on first use. With
+    `frozen=0` no transformer layer runs, so a batch costs a table lookup; `frozen=k` also runs MiniLM's
+    first k transformer layers (frozen), for a text side that fine-tunes the layers above them.
     """
 
     def __init__(self, model_dir: Path | None = None) -> None:
         self.model_dir = model_dir
         self._tok = None
         self._emb: dict[str, torch.Tensor] | None = None
+        self._layers: list[nn.Module] = []
+
+    def _dir(self) -> Path:
+        from mapnav.robomap.text import default_model_dir
+
+        return Path(self.model_dir or default_model_dir())
+
+    def minilm_weights(self, prefix: str) -> dict[str, torch.Tensor]:
+        """MiniLM's tensors whose names start with `prefix`, from its pinned model.safetensors."""
+        from safetensors import safe_open
+
+        from mapnav.robomap.text import WEIGHTS_FILE
+
+        self._load()  # verifies the pins
+        with safe_open(str(self._dir() / WEIGHTS_FILE), "pt") as f:
+            return {k: f.get_tensor(k) for k in f.keys() if k.startswith(prefix)}
 
     def _load(self) -> None:
         if self._tok is not None:
@@ -78,11 +118,9 @@ class WordPieces:
         from safetensors import safe_open
         from tokenizers import Tokenizer
 
-        from mapnav.robomap.text import (
-            MINILM_FILES_SHA256, MINILM_SHA256, WEIGHTS_FILE, default_model_dir, verify_files,
-        )
+        from mapnav.robomap.text import MINILM_FILES_SHA256, MINILM_SHA256, WEIGHTS_FILE, verify_files
 
-        model_dir = Path(self.model_dir or default_model_dir())
+        model_dir = self._dir()
         verify_files(model_dir, {WEIGHTS_FILE: MINILM_SHA256, "tokenizer.json": MINILM_FILES_SHA256["tokenizer.json"]})
         tok = Tokenizer.from_file(str(model_dir / "tokenizer.json"))
         tok.no_padding()
@@ -113,9 +151,25 @@ class WordPieces:
         x = x + e["token_type_embeddings.weight"][0]
         return torch.nn.functional.layer_norm(x, (EMBED_DIM,), e["LayerNorm.weight"], e["LayerNorm.bias"], 1e-12)
 
-    def __call__(self, texts: list[str]) -> tuple[torch.Tensor, torch.Tensor]:
+    def features(self, ids: torch.Tensor, pad: torch.Tensor, frozen: int = 0) -> torch.Tensor:
+        """The embedding layer's output, then MiniLM's first `frozen` transformer layers (frozen, no
+        gradient) -> float32 [B, L, 384]."""
+        x = self.embed(ids)
+        if frozen == 0:
+            return x
+        while len(self._layers) < frozen:
+            i = len(self._layers)
+            layer = minilm_layer()
+            layer.load_state_dict(minilm_layer_state(self.minilm_weights(f"encoder.layer.{i}."), i))
+            self._layers.append(layer.eval().requires_grad_(False))
+        with torch.no_grad():
+            for layer in self._layers[:frozen]:
+                x = layer(x, src_key_padding_mask=pad)
+        return x
+
+    def __call__(self, texts: list[str], frozen: int = 0) -> tuple[torch.Tensor, torch.Tensor]:
         ids, pad = self.ids(texts)
-        return self.embed(ids), pad
+        return self.features(ids, pad, frozen), pad
 
 
 # --- the model --------------------------------------------------------------------------------------
@@ -128,18 +182,30 @@ class TextSideConfig:
     heads: int = 4
     ff: int = 256
     dropout: float = 0.1
+    minilm_layers: int = 0  # MiniLM transformer layers under the adapter (0: over its embedding layer)
+    tuned_layers: int = 0  # how many of those, the top ones, are fine-tuned and ship inside the text side
+
+    @property
+    def frozen_layers(self) -> int:
+        return self.minilm_layers - self.tuned_layers
 
 
 class TextSide(nn.Module):
-    """MiniLM token embeddings [B, L, 384] -> contextual features [B, L, width] and the two heads.
+    """MiniLM features [B, L, 384] -> contextual features [B, L, width] and the two heads.
 
-    Queries (relation, slot 0, slot 1) attend over the features; each pooled vector feeds its head.
+    The input is MiniLM's embedding layer output after its first `cfg.frozen_layers` transformer
+    layers (`WordPieces.features`); the `cfg.tuned_layers` MiniLM layers above those run here (trained,
+    initialised from MiniLM by `init_tuned`), then the adapter. Queries (relation, slot 0, slot 1)
+    attend over the adapter's features; each pooled vector feeds its head.
     """
 
     def __init__(self, cfg: TextSideConfig = TextSideConfig()) -> None:
         super().__init__()
+        if not 0 <= cfg.tuned_layers <= cfg.minilm_layers <= MINILM_LAYERS:
+            raise ValueError(f"need 0 <= tuned_layers <= minilm_layers <= {MINILM_LAYERS}")
         self.cfg = cfg
         w = cfg.width
+        self.tuned = nn.ModuleList(minilm_layer() for _ in range(cfg.tuned_layers))
         self.proj = nn.Sequential(nn.Linear(EMBED_DIM, w), nn.LayerNorm(w))
         self.pos = nn.Parameter(torch.zeros(1, MAX_TOKENS, w))
         nn.init.trunc_normal_(self.pos, std=0.02)
@@ -154,11 +220,19 @@ class TextSide(nn.Module):
     def forward(self, emb: torch.Tensor, pad: torch.Tensor):
         """emb [B, L, 384], pad bool [B, L] -> (features [B, L, W], relation logits [B, 12],
         referent logits [B, SLOTS, R])."""
+        for layer in self.tuned:
+            emb = layer(emb, src_key_padding_mask=pad)
         x = self.proj(emb) + self.pos[:, : emb.shape[1]]
         x = self.norm(self.encoder(x, src_key_padding_mask=pad))
         q = self.queries[None].expand(x.shape[0], -1, -1)
         pooled, _ = self.pool(q, x, x, key_padding_mask=pad)  # [B, 1 + SLOTS, W]
         return x, self.relation_head(pooled[:, 0]), self.referent_head(pooled[:, 1:])
+
+    def init_tuned(self, words: WordPieces) -> None:
+        """The fine-tuned layers start as MiniLM's layers frozen_layers.. (from its pinned weights)."""
+        for j, layer in enumerate(self.tuned):
+            i = self.cfg.frozen_layers + j
+            layer.load_state_dict(minilm_layer_state(words.minilm_weights(f"encoder.layer.{i}."), i))
 
 
 # --- reading an understanding -------------------------------------------------------------------------
@@ -329,15 +403,27 @@ class TextTrainConfig(BaseModel):
     heads: int = Field(4, gt=0)
     ff: int = Field(256, gt=0)
     dropout: float = Field(0.1, ge=0, lt=1)
+    minilm_layers: int = Field(0, ge=0, le=MINILM_LAYERS)  # MiniLM layers under the adapter
+    tuned_layers: int = Field(0, ge=0, le=MINILM_LAYERS)  # the top ones of those, fine-tuned
+    tuned_lr: float = Field(1e-4, gt=0)  # their (small) learning rate
     out: Path = Path("runs/text-side/text.safetensors")  # the fp16 text side (+ .json beside it)
     # Conditioning the image model through the text side (see `calibrate_conditioning`), chosen on val:
     calibrate_image: Path | None = None  # the image model it is calibrated with (None: no conditioning)
     calibrate_data: Path | None = None  # val shards (VAL phrasings, held-out worlds)
     min_confidence_candidates: list[float] = [0.9, 0.6, 0.0]
+    # The refusal threshold: the highest whose val false-refusal rate stays <= this bound.
+    max_false_refusal: float = Field(0.1, gt=0, lt=1)
+
+    @model_validator(mode="after")
+    def _tuned_within(self):
+        if self.tuned_layers > self.minilm_layers:
+            raise ValueError("tuned_layers must be <= minilm_layers (the tuned layers are MiniLM's top ones)")
+        return self
 
     @property
     def side(self) -> TextSideConfig:
-        return TextSideConfig(self.width, self.layers, self.heads, self.ff, self.dropout)
+        return TextSideConfig(self.width, self.layers, self.heads, self.ff, self.dropout, self.minilm_layers,
+                              self.tuned_layers)
 
 
 def load_text_train_config(path: Path, **overrides) -> TextTrainConfig:
@@ -362,7 +448,7 @@ def read_understandings(model: TextSide, words: WordPieces, texts: list[str]) ->
     out = []
     with torch.inference_mode():
         for lo in range(0, len(texts), 512):
-            _, rel, ref = model(*words(texts[lo: lo + 512]))
+            _, rel, ref = model(*words(texts[lo: lo + 512], frozen=model.cfg.frozen_layers))
             p_rel, p_ref = rel.softmax(-1), ref.softmax(-1)
             for i in range(len(rel)):
                 r = int(p_rel[i].argmax())

@@ -8,7 +8,11 @@ in front / behind, left / right, nearest / farthest, closest / furthest; and wor
 beyond, past, at the back of, beside, by, next to, around) with openers (go, drive, head, take me),
 politeness (could you, please, I'd like you to), fillers (just, right, somewhere), determiners (the,
 that, this), colour adjectives from each category's colour, every category word and plural, and
-word-order variants ("to the left of the chair" / "the chair's left").
+word-order variants ("to the left of the chair" / "the chair's left"). Superlatives come before the
+noun, after it and as plain adjectives ("the nearby chair", "the chair in the back", "the rear
+chair": the noun first tells nearest / farthest from near / behind); between is also worded by what
+separates or divides the spot; place nouns include the ones that also word free space ("the free
+space to the left of ...").
 
 Templates carry slots: `{np}` a noun phrase (determiner, optional colour, a category word), `{n}` a
 bare noun (optional colour + word, after a superlative or a numeral), `{np_a}`/`{np_b}` two noun
@@ -48,6 +52,8 @@ PLACES: dict[str, tuple[str, ...]] = {
         "in the middle between {the} {ns}", "in the opening between {the} two {ns}",
         "in the middle of {the} two {ns}", "in the centre between {the} {ns}", "at the midpoint between {the} {ns}",
         "in the gap separating {the} two {ns}", "in the space separating {the} {ns}",
+        "separating {the} {ns}", "dividing {the} two {ns}", "in the space dividing {the} {ns}",
+        "in the gap that separates {the} two {ns}", "in the stretch of floor between {the} {ns}",
     ),
     "between_pair": (
         "between {np_a} and {np_b}", "in between {np_a} and {np_b}", "halfway between {np_a} and {np_b}",
@@ -56,6 +62,9 @@ PLACES: dict[str, tuple[str, ...]] = {
         "in the middle between {np_a} and {np_b}", "in the opening between {np_a} and {np_b}",
         "in the centre between {np_a} and {np_b}", "at the midpoint between {np_a} and {np_b}",
         "in the gap separating {np_a} and {np_b}", "in the middle of {np_a} and {np_b}",
+        "separating {np_a} from {np_b}", "dividing {np_a} from {np_b}", "in the gap separating {np_a} from {np_b}",
+        "in the space dividing {np_a} and {np_b}", "in the gap that separates {np_a} and {np_b}",
+        "in the stretch of floor between {np_a} and {np_b}",
     ),
     "left_of": (
         "to the left of {np}", "left of {np}", "on the left of {np}", "on the left side of {np}",
@@ -104,6 +113,10 @@ OBJECTS: dict[str, tuple[str, ...]] = {
         "whichever {n} is closest", "the near {n}", "the nearer {n}", "the {n} closest to the robot",
         "the {n} nearest the robot", "the {n} right by you", "the {n} closest by", "the {n} that is nearest to you",
         "the {n} closest to where you are", "the nearest one of {the} {ns}",
+        "the nearby {n}", "the {n} nearby", "the {n} close by", "the close-by {n}", "the {n} nearest here",
+        "the {n} closest to here", "the {n} right here", "the {n} just here", "the {n} beside you", "the {n} by you",
+        "the {n} that's nearest", "the {n} that's closest", "the nearest {n} to you", "the closest {n} to here",
+        "the {n} you are nearest to", "the {n} you're closest to", "the {n} nearest at hand", "the closest-by {n}",
     ),
     "farthest": (
         "the farthest {n}", "the furthest {n}", "the most distant {n}", "the {n} farthest away",
@@ -112,6 +125,11 @@ OBJECTS: dict[str, tuple[str, ...]] = {
         "the {n} that is furthest", "whichever {n} is farthest", "whichever {n} is furthest", "the far {n}",
         "the farther {n}", "the {n} way off in the distance", "the {n} far away", "the {n} at the far end",
         "the most remote {n}", "the farthest one of {the} {ns}",
+        "the {n} in the back", "the {n} right at the back", "the {n} at the very end", "the {n} at the end",
+        "the {n} at the rear", "the rear {n}", "the rearmost {n}", "the {n} furthest back", "the {n} farthest back",
+        "the {n} way back", "the far-off {n}", "the faraway {n}", "the {n} far off", "the {n} off in the distance",
+        "the {n} out in the distance", "the remotest {n}", "the {n} you are farthest from", "the {n} that's farthest",
+        "the {n} that's furthest", "the farthest {n} from you", "the {n} furthest off", "the {n} way over there at the end",
     ),
 }
 
@@ -144,6 +162,8 @@ CLAUSES: dict[str, tuple[str, ...]] = {
         "{find} a clear area", "{find} somewhere open", "{find} some free floor", "{find} a gap in the room",
         "{find} somewhere with space", "{find} a spot with nothing on it", "{find} some empty floor",
         "{find} an unoccupied spot",
+        "{find} somewhere clear", "{find} a spot clear of everything", "{find} a place with nothing on it",
+        "{find} room to stand", "{find} somewhere nothing is", "{find} a bare patch of floor",
     ),
 }
 
@@ -156,7 +176,8 @@ GOTO_VERBS = ("get yourself over to", "take yourself to", "bring yourself to", "
               "approach", "find", "go and find", "visit", "get over to", "go up to", "stop at", "park at", "wait at",
               "pull up at", "stop by")
 PLACE_NOUNS = ("the space", "the spot", "the floor", "the area", "a spot", "the place", "some space",
-               "the open floor", "free space", "an empty spot", "the point")
+               "the open floor", "free space", "an empty spot", "the point", "the free space", "the open space",
+               "the empty space", "the clear floor", "the gap", "some free space", "the open area")
 NP_OPENERS = ("go to", "drive to", "head to", "head for", "take me to", "move to", "find", "get to")
 FILLERS = ("", "", "", "just ", "right ", "somewhere ", "somewhere just ")
 GO = ("go", "drive", "move", "head", "travel", "continue", "roll", "keep going")

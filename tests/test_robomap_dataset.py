@@ -107,3 +107,21 @@ def test_photometric_augment_keeps_geometry():
     bright = out.mean(dim=1) > out.mean(dim=1).mean(dim=(1, 2), keepdim=True)
     assert torch.equal(bright, (img[:, 0] > 0))  # the bright patch stays where it was
     assert not torch.allclose(out[0], out[1])  # each sample gets its own jitter
+
+
+def test_by_shard_reads_each_chosen_sample_once_from_its_own_shard(tmp_path):
+    m = np.ones((224, 224), bool)
+    for k, n in enumerate((3, 1, 4)):  # samples 0-2, 3, 4-7; texts say which global index each is
+        first = (0, 3, 4)[k]
+        write_shard(tmp_path, k, _frames(1), [Sample(0, f"s{first + j}", "at", KIND_MASK, eval_mask=m, mask=m)
+                                              for j in range(n)])
+    ds = GroundingDataset(tmp_path, "train")
+    assert ds.evenly_spaced(None).tolist() == list(range(8)) and ds.evenly_spaced(3).tolist() == [0, 4, 7]
+    with pytest.raises(MapnavError, match="--max-samples must be positive"):
+        ds.evenly_spaced(0)
+    got = [(lo, local.tolist(), [str(d["text"][j]) for j in local]) for lo, d, local in ds.by_shard(np.array([1, 2, 5]))]
+    assert got == [(0, [1, 2], ["s1", "s2"]), (4, [1], ["s5"])]  # the middle shard holds none: not read
+    assert [(lo, len(local)) for lo, _, local in ds.by_shard()] == [(0, 3), (3, 1), (4, 4)]  # None: every sample
+    # these shards carry no view geometry: ground-plane readers get one line saying what to do
+    with pytest.raises(MapnavError, match=r"^shard_00000\.npz in .* has no view geometry or ground labels: regenerate"):
+        next(ds.by_shard(ground=True))

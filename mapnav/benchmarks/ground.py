@@ -27,7 +27,6 @@ from typing import Any, Callable
 
 import numpy as np
 
-from mapnav.errors import MapnavError
 from mapnav.mapping.ground import peak_in_region
 from mapnav.robomap.grounder import object_text
 
@@ -127,27 +126,19 @@ def evaluate_ground(grounders: dict[str, tuple[GroundFn, float]], data_dir: str 
     `oracle` adds the "oracle (projected)" row: the label's image mask lifted like any image heatmap.
     Returns {"grounders": {name: summary}, "samples", "views", "seconds", "data", "split"}.
     """
-    from mapnav.robomap.benchmark import _progress_bar, _select
-    from mapnav.robomap.dataset import VIEW_ARRAYS, GroundingDataset, load_shard, unpack_ground, unpack_mask
+    from mapnav.robomap.benchmark import progress_bar
+    from mapnav.robomap.dataset import GroundingDataset, unpack_ground, unpack_mask
     from mapnav.tasks.synthesis import mask_heatmap
 
     ds = GroundingDataset(Path(data_dir), split)
-    chosen = _select(len(ds), max_samples)
+    chosen = ds.evenly_spaced(max_samples)
     names = list(grounders) + (["oracle (projected)"] if oracle else [])
     rows: dict[str, dict[str, list]] = {n: defaultdict(list) for n in names}
     views = 0
     t0 = time.perf_counter()
-    bar = _progress_bar(progress, len(chosen))
+    bar = progress_bar(progress, len(chosen))
     try:
-        for si in range(len(ds.shards)):
-            lo, hi = int(ds.offsets[si]), int(ds.offsets[si + 1])
-            local = chosen[(chosen >= lo) & (chosen < hi)] - lo
-            if not len(local):
-                continue
-            d = load_shard(ds.directory / ds.shards[si]["file"])
-            if any(k not in d for k in (*VIEW_ARRAYS, "ground_bits")):
-                raise MapnavError(f"{ds.shards[si]['file']} in {data_dir} has no view geometry or ground labels: "
-                                  f"regenerate it with this version of `mapnav datagen`")
+        for _, d, local in ds.by_shard(chosen, ground=True):
             cache: dict[int, ViewSample] = {}
             for j in local:
                 f = int(d["frame_index"][j])

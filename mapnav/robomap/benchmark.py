@@ -84,15 +84,6 @@ def train_wordings(texts: list[str], seed: int = 0) -> list[str]:
     return out
 
 
-def _select(n: int, max_samples: int | None) -> np.ndarray:
-    """Evenly spaced sample indices (all of them when max_samples is None): covers every shard."""
-    if max_samples is None or max_samples >= n:
-        return np.arange(n)
-    if max_samples <= 0:
-        raise MapnavError(f"--max-samples must be positive, got {max_samples}")
-    return np.unique(np.linspace(0, n - 1, max_samples).round().astype(int))
-
-
 def _summarise(rows: dict[str, list[list[float]]], threshold: float) -> dict[str, Any]:
     """rows: relation -> [[peak_hit, mass, peak_value], ...] -> the metrics dict (see module doc)."""
     per_relation: dict[str, dict[str, float]] = {}
@@ -133,8 +124,7 @@ def evaluate_grounding(model_or_grounder, data_dir: str | Path, split: str = "va
     """
     import torch
 
-    from mapnav.robomap.dataset import GroundingDataset, load_shard, unpack_mask
-
+    from mapnav.robomap.dataset import GroundingDataset, unpack_mask
     from mapnav.robomap.grounder import PointGrounder, RobomapGrounder
 
     model, encoder, grounder, own = _model_and_text(model_or_grounder, text_encoder)
@@ -154,7 +144,7 @@ def evaluate_grounding(model_or_grounder, data_dir: str | Path, split: str = "va
     texts_of = dict(zip(ds.texts, train_wordings(ds.texts) if wording == "train" else ds.texts))
     if model is not None and robomap is not None:  # what the grounder gives its image model (see predict)
         texts_of = {k: robomap.conditioning_text(v) for k, v in texts_of.items()}
-    chosen = _select(len(ds), max_samples)
+    chosen = ds.evenly_spaced(max_samples)
     t0 = time.perf_counter()
     emb = None
     if model is not None:
@@ -170,14 +160,9 @@ def evaluate_grounding(model_or_grounder, data_dir: str | Path, split: str = "va
     torch.set_num_threads(threads)
 
     rows: dict[str, list[list[float]]] = defaultdict(list)
-    bar = _progress_bar(progress, len(chosen))
+    bar = progress_bar(progress, len(chosen))
     try:
-        for si in range(len(ds.shards)):
-            lo, hi = int(ds.offsets[si]), int(ds.offsets[si + 1])
-            local = chosen[(chosen >= lo) & (chosen < hi)] - lo
-            if not len(local):
-                continue
-            d = load_shard(ds.directory / ds.shards[si]["file"])
+        for lo, d, local in ds.by_shard(chosen):
             for b0 in range(0, len(local), batch_size):
                 js = local[b0: b0 + batch_size]
                 rgb = d["rgb"][d["frame_index"][js]]  # uint8 [B, 224, 224, 3]
@@ -214,7 +199,8 @@ def _score(heat: np.ndarray, eval_mask: np.ndarray) -> list[float]:
     return [float(eval_mask.reshape(-1)[arg]), mass, float(flat[arg])]
 
 
-def _progress_bar(enabled: bool, total: int):
+def progress_bar(enabled: bool, total: int):
+    """None when not enabled, else a started rich (Progress, task) over `total` samples, on stderr."""
     if not enabled:
         return None
     from rich.console import Console

@@ -36,6 +36,7 @@ import os
 from collections import OrderedDict
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Iterator
 
 import numpy as np
 import torch
@@ -70,6 +71,7 @@ class Sample:
 
 
 VIEW_ARRAYS = ("depth", "K", "T_world_cam")
+GROUND_ARRAYS = (*VIEW_ARRAYS, "spec", "ground_bits")  # what ground-plane scoring and training read
 
 
 def pack_ground(mask: np.ndarray | None) -> np.ndarray:
@@ -240,6 +242,31 @@ class GroundingDataset(torch.utils.data.Dataset):
     def shard_of(self, index: int) -> tuple[int, int]:
         si = int(np.searchsorted(self.offsets, index, side="right") - 1)
         return si, int(index - self.offsets[si])
+
+    def evenly_spaced(self, max_samples: int | None) -> np.ndarray:
+        """Evenly spaced sample indices (all of them when max_samples is None): covers every shard."""
+        n = len(self)
+        if max_samples is None or max_samples >= n:
+            return np.arange(n)
+        if max_samples <= 0:
+            raise MapnavError(f"--max-samples must be positive, got {max_samples}")
+        return np.unique(np.linspace(0, n - 1, max_samples).round().astype(int))
+
+    def by_shard(self, chosen: np.ndarray | None = None,
+                 ground: bool = False) -> Iterator[tuple[int, dict[str, np.ndarray], np.ndarray]]:
+        """(index of the shard's first sample, the shard's arrays, the local indices of the chosen samples
+        in it) for every shard holding any of `chosen` (global indices; None: all), in order. Each shard
+        is read once, outside the LRU. `ground`: a shard without `GROUND_ARRAYS` is an error."""
+        for si, entry in enumerate(self.shards):
+            lo, hi = int(self.offsets[si]), int(self.offsets[si + 1])
+            local = np.arange(hi - lo) if chosen is None else chosen[(chosen >= lo) & (chosen < hi)] - lo
+            if not len(local):
+                continue
+            d = load_shard(self.directory / entry["file"])
+            if ground and any(k not in d for k in GROUND_ARRAYS):
+                raise MapnavError(f"{entry['file']} in {self.directory} has no view geometry or ground labels: "
+                                  f"regenerate it with this version of `mapnav datagen`")
+            yield lo, d, local
 
     def _shard(self, si: int) -> dict[str, np.ndarray]:
         if si in self._cache:

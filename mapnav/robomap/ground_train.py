@@ -24,7 +24,6 @@ import numpy as np
 import torch
 from pydantic import BaseModel, ConfigDict, Field
 
-from mapnav.errors import MapnavError
 from mapnav.mapping.ground import peak_in_region
 from mapnav.robomap.grounder import object_text
 
@@ -105,7 +104,7 @@ def precompute(data_dir: Path, split: str, heatmaps: ImageHeatmaps, out_file: Pa
     (uint8 [N, 3, rows, cols]), relation, distance, confidence, frame, ground label bits; per frame the
     floor-seen and object-hit grids (uint8 [F, 2, rows, cols]). Skipped when OUT_FILE exists."""
     from mapnav.mapping.ground import Lifter, ViewGeometry
-    from mapnav.robomap.dataset import VIEW_ARRAYS, GroundingDataset, load_shard
+    from mapnav.robomap.dataset import GroundingDataset
 
     out_file = Path(out_file)
     if out_file.is_file():
@@ -114,11 +113,7 @@ def precompute(data_dir: Path, split: str, heatmaps: ImageHeatmaps, out_file: Pa
     grids, geo, rel, dist, conf, frame, bits = [], [], [], [], [], [], []
     t0 = time.time()
     n_done = 0
-    for si, entry in enumerate(ds.shards):
-        d = load_shard(ds.directory / entry["file"])
-        if any(k not in d for k in (*VIEW_ARRAYS, "ground_bits", "spec")):
-            raise MapnavError(f"{entry['file']} in {data_dir} has no view geometry or ground labels: regenerate it "
-                              f"with this version of `mapnav datagen`")
+    for si, (_, d, _) in enumerate(ds.by_shard(ground=True)):
         present = [j for j in range(len(d["text"])) if str(d["relation"][j]) != "absent"]
         if not present:
             continue

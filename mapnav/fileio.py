@@ -8,6 +8,7 @@ renamed into place; a failure or an interrupt removes the temporary file. OS err
 
 from __future__ import annotations
 
+import json
 import os
 import tempfile
 from pathlib import Path
@@ -45,6 +46,19 @@ def read_text_file(path: str | Path, what: str) -> str:
         raise MapnavError(f"cannot read {what} {path}: {exc.strerror or exc}") from None
     except UnicodeDecodeError:
         raise MapnavError(f"{path}: not a UTF-8 text file") from None
+
+
+def read_json_config(path: str | Path, format: str | None, what: str) -> dict:
+    """A JSON object file mapnav wrote (a checkpoint's config, a manifest): unreadable, not JSON, not an
+    object, or with another "format" (when `format` is given) -> one MapnavError line naming `what`."""
+    path = Path(path)
+    try:
+        doc = json.loads(read_text_file(path, what))
+    except json.JSONDecodeError as exc:
+        raise MapnavError(f"{path} is not valid JSON: {exc}") from None
+    if not isinstance(doc, dict) or (format is not None and doc.get("format") != format):
+        raise MapnavError(f"{path} is not a {what}")
+    return doc
 
 
 def check_writable_file(path: str | Path, what: str = "") -> Path:

@@ -59,6 +59,20 @@ def test_pinned_checkpoint_loads_and_a_tampered_copy_is_refused(ckpt: Path, tmp_
         load_model(w2)
 
 
+@pytest.mark.parametrize("content, needle", [
+    (b"{not json", r"m\.json is not valid JSON: Expecting property name"),
+    (b"[1, 2]", r"m\.json is not a mapnav RoboMAP checkpoint config$"),
+    (b'{"format": "mapnav-text-side"}', r"m\.json is not a mapnav RoboMAP checkpoint config$"),
+    (b"\xff\xfe{}", r"m\.json: not a UTF-8 text file$"),
+])
+def test_a_damaged_checkpoint_config_is_one_line(ckpt: Path, tmp_path: Path, content: bytes, needle: str):
+    w = _copy(ckpt, tmp_path / "c")
+    w.with_suffix(".json").write_bytes(content)
+    with pytest.raises(MapnavError, match=needle) as err:
+        load_model(w)
+    assert "\n" not in str(err.value)
+
+
 def test_shipped_directory_requires_a_pin(ckpt: Path, tmp_path: Path, monkeypatch):
     shipped = tmp_path / "weights"
     w = _copy(ckpt, shipped)

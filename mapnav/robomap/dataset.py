@@ -42,6 +42,7 @@ import numpy as np
 import torch
 
 from mapnav.errors import MapnavError
+from mapnav.fileio import read_json_config
 from mapnav.tasks import synthesis
 
 FORMAT = "mapnav-grounding-shards"
@@ -179,11 +180,8 @@ def _read_manifest(directory: Path) -> dict:
     path = Path(directory) / MANIFEST
     if not path.is_file():
         raise MapnavError(f"no {MANIFEST} in {directory}: not a dataset written by `mapnav datagen`")
-    try:
-        doc = json.loads(path.read_text())
-    except json.JSONDecodeError as exc:
-        raise MapnavError(f"{path} is not valid JSON: {exc}") from exc
-    if doc.get("format") != FORMAT or doc.get("version") != VERSION:
+    doc = read_json_config(path, FORMAT, f"{FORMAT} v{VERSION} manifest")
+    if doc.get("version") != VERSION:
         raise MapnavError(f"{path} is not a {FORMAT} v{VERSION} manifest")
     return doc
 

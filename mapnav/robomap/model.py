@@ -26,6 +26,7 @@ import torch
 from torch import nn
 
 from mapnav.errors import MapnavError
+from mapnav.fileio import read_json_config
 from mapnav.robomap.backbone import BackboneConfig, SimBackbone
 from mapnav.robomap.decoder import DecoderConfig, build_decoder
 
@@ -166,11 +167,8 @@ def read_pins(directory: Path) -> dict[str, str]:
     path = Path(directory) / PINS_FILE
     if not path.is_file():
         return {}
-    try:
-        pins = json.loads(path.read_text(encoding="utf-8"))
-    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
-        raise MapnavError(f"{path} is not valid JSON: {exc}") from None
-    if not isinstance(pins, dict) or not all(isinstance(k, str) and isinstance(v, str) for k, v in pins.items()):
+    pins = read_json_config(path, None, "pins file mapping file names to sha256 hex strings")
+    if not all(isinstance(k, str) and isinstance(v, str) for k, v in pins.items()):
         raise MapnavError(f"{path} must map file names to sha256 hex strings")
     return pins
 
@@ -230,12 +228,7 @@ def load_model(weights: Path, map_location: str = "cpu") -> tuple[RoboMapModel, 
         raise MapnavError(f"checkpoint config not found: {cfg_path} (it belongs beside {weights.name})")
     if weights.is_file():
         verify_pinned(weights, required=is_shipped(weights))
-    try:
-        doc = json.loads(cfg_path.read_text(encoding="utf-8"))
-    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
-        raise MapnavError(f"{cfg_path} is not valid JSON: {exc}") from None
-    if not isinstance(doc, dict) or doc.get("format") != CHECKPOINT_FORMAT:
-        raise MapnavError(f"{cfg_path} is not a mapnav RoboMAP checkpoint config")
+    doc = read_json_config(cfg_path, CHECKPOINT_FORMAT, "mapnav RoboMAP checkpoint config")
     model = build_model(ModelConfig.from_dict(doc.get("model", {})), pretrained_trunk=False)
     state = read_safetensors(weights)
     expected = model.state_dict()

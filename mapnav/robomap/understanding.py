@@ -31,6 +31,7 @@ from pydantic import BaseModel, ConfigDict, Field, model_validator
 from torch import nn
 
 from mapnav.errors import MapnavError
+from mapnav.fileio import read_json_config
 from mapnav.sim.categories import CATEGORIES
 from mapnav.tasks.spec import ABSENT_NAMES, RELATIONS, GoalSpec, category_of
 
@@ -325,12 +326,7 @@ def load_text_side(weights: Path) -> tuple[TextSide, dict[str, Any]]:
         hint = " (run `mapnav train configs/train/text.yaml` to make it)" if weights == SHIPPED_TEXT else ""
         raise MapnavError(f"text-side weights not found at {weights} (+ .json){hint}")
     verify_pinned(weights, required=is_shipped(weights))
-    try:
-        doc = json.loads(cfg_path.read_text(encoding="utf-8"))
-    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
-        raise MapnavError(f"{cfg_path} is not valid JSON: {exc}") from None
-    if not isinstance(doc, dict) or doc.get("format") != TEXT_FORMAT:
-        raise MapnavError(f"{cfg_path} is not a mapnav text-side config")
+    doc = read_json_config(cfg_path, TEXT_FORMAT, "mapnav text-side config")
     if tuple(doc.get("relations", ())) != RELATION_CLASSES or tuple(doc.get("referents", ())) != REFERENT_CLASSES:
         raise MapnavError(f"{weights} was trained for other relation or referent classes; retrain it")
     try:

@@ -14,6 +14,8 @@ from pathlib import Path
 
 import numpy as np
 
+from mapnav.fileio import atomic_write
+
 
 def _pyplot():
     import matplotlib
@@ -147,18 +149,17 @@ def plot_episode(path: Path, world, region, start, trajectory_xy: np.ndarray, pl
         ax.set_ylabel("y (m)")
         handles = ax.get_legend_handles_labels()[0] + handles
         ax.legend(handles=handles, loc="best", fontsize=7, framealpha=0.8)
-        fig.tight_layout()
-        path.parent.mkdir(parents=True, exist_ok=True)
-        _savefig_atomic(fig, path)
+        _save_png(fig, path)
     finally:
         plt.close(fig)
     return path
 
 
-def _savefig_atomic(fig, path: Path) -> None:
-    """PNG beside `path`, renamed into place: an interrupted run leaves no half-written plot."""
-    from mapnav.fileio import atomic_write
-
+def _save_png(fig, path: Path) -> None:
+    """Lay the figure out and write it as a PNG beside `path`, renamed into place (the folder made if
+    needed): an interrupted run leaves no half-written plot."""
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
     atomic_write(path, lambda f: fig.savefig(f, format="png"))
 
 
@@ -178,9 +179,7 @@ def plot_success_by_relation(path: Path, per_grounder: dict[str, dict[str, dict]
         ax.set_ylim(0, 1.05)
         ax.set_ylabel("success")
         ax.legend(fontsize=8)
-        fig.tight_layout()
-        path.parent.mkdir(parents=True, exist_ok=True)
-        _savefig_atomic(fig, path)
+        _save_png(fig, path)
     finally:
         plt.close(fig)
     return path

@@ -6,8 +6,6 @@ from __future__ import annotations
 
 from functools import lru_cache
 
-import pytest
-
 from mapnav.episodes.runner import run_episode
 from mapnav.episodes.suite import load_suite
 from mapnav.robomap.grounder import SHIPPED_WEIGHTS

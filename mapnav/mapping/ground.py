@@ -182,12 +182,6 @@ class Lifter:
         return out.reshape(self.grid.shape)
 
 
-def grid_range_bearing(grid: GroundGrid = GROUND_GRID) -> tuple[np.ndarray, np.ndarray]:
-    """(range m, bearing rad) float32 [rows, cols] of the cell centres from the ground-frame origin."""
-    x, y = np.broadcast_arrays(*grid.centres())
-    return np.hypot(x, y).astype(np.float32), np.arctan2(y, x).astype(np.float32)
-
-
 
 def peak_in_region(values: np.ndarray, region: np.ndarray) -> bool:
     """Whether the argmax of values [rows, cols] lies within one cell (3 x 3) of a True cell of region."""

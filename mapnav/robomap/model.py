@@ -30,7 +30,6 @@ from mapnav.fileio import read_json_config
 from mapnav.robomap.backbone import BackboneConfig, SimBackbone
 from mapnav.robomap.decoder import DecoderConfig, build_decoder
 
-IMAGE_SIZE = 224
 IMAGE_MEAN = (0.485, 0.456, 0.406)  # ImageNet, also right for the EfficientNet trunk
 IMAGE_STD = (0.229, 0.224, 0.225)
 CHECKPOINT_FORMAT = "mapnav-robomap"
@@ -105,10 +104,6 @@ def build_model(config: ModelConfig | str = DEFAULT_MODEL, pretrained_trunk: boo
     cfg = model_config(config) if isinstance(config, str) else config
     backbone = SimBackbone(cfg.backbone, pretrained_trunk=pretrained_trunk)
     return RoboMapModel(backbone, build_decoder(backbone.out_channels, cfg.decoder), cfg)
-
-
-def count_parameters(module: nn.Module) -> int:
-    return sum(p.numel() for p in module.parameters())
 
 
 # --- checkpoint I/O ---------------------------------------------------------------------------------------

@@ -6,17 +6,18 @@ runs the whole robomap grounder, which reads the text side.
 
 from __future__ import annotations
 
-from pathlib import Path
-from torch import nn
-from typing import Any
 import math
-import numpy as np
 import time
-import torch
+from pathlib import Path
+from typing import Any
 
-from mapnav.robomap.understanding import (
-    EMBED_DIM, TextSide, TextTrainConfig, WordPieces, conditioning_text, labels, read_understandings, save_text_side, score, template_texts, training_pool,
-)
+import numpy as np
+import torch
+from torch import nn
+
+from mapnav.robomap.understanding import (EMBED_DIM, TextSide, TextTrainConfig, WordPieces, conditioning_text,
+                                          labels, read_understandings, save_text_side, score, template_texts,
+                                          training_pool)
 
 
 def train_text_side(cfg: TextTrainConfig, progress: bool = True, words: WordPieces | None = None,

@@ -18,9 +18,7 @@ file pinned in `weights/pins.json` like the image model. Training: `mapnav train
 from __future__ import annotations
 
 import json
-import math
 import re
-import time
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any

@@ -32,11 +32,6 @@ class Category:
     def noun(self) -> str:
         return self.words[0]
 
-    @property
-    def plural_noun(self) -> str:
-        return self.plural[0] if self.plural else self.noun + "s"
-
-
 CATEGORIES: dict[str, Category] = {
     c.name: c
     for c in [

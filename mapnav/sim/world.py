@@ -7,7 +7,6 @@ SPL) is derived from it. Unknown keys are an error naming the file and line.
 
 from __future__ import annotations
 
-import math
 from functools import cached_property
 from pathlib import Path
 from typing import Literal
@@ -240,7 +239,3 @@ def load_world_file(path: str | Path) -> World:
 
     path = Path(path)
     return world_from_yaml(read_text_file(path, "world file"), str(path))
-
-
-def yaw_between(a: XY, b: XY) -> float:
-    return math.atan2(b[1] - a[1], b[0] - a[0])

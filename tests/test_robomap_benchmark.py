@@ -241,3 +241,15 @@ def test_bench_cli_prints_tables_and_json_last(tmp_path, tiny_data, capsys):
     assert "overall (present)" in out and "AHD / bilinear" in out and "ablation" in out
     main(["bench"])  # no subcommand: the sub-app's help
     assert "grounding" in capsys.readouterr().out
+
+
+def test_bench_cli_text_only_prints_the_understanding_and_scores_no_image(tmp_path, capsys):
+    from mapnav.cli import main
+
+    main(["bench", "grounding", "--text-only", "--text-samples", "200", "--json",
+          "--data", str(tmp_path / "never-read")])
+    out = capsys.readouterr().out
+    doc = json.loads(out.strip().splitlines()[-1])
+    assert "Text-only understanding on 200 TEST-worded" in " ".join(out.split())
+    assert "overall (present)" not in out and "metrics" not in doc and not (tmp_path / "never-read").exists()
+    assert doc["understanding"]["samples"] == 200 and doc["understanding"]["relation"] >= 0.9

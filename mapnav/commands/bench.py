@@ -232,6 +232,8 @@ def grounding_cmd(
                                    "text side's understanding (the conditioning calibrated on val)"),
     text_samples: int = typer.Option(2000, "--text-samples", min=1, help="TEST-worded sentences for the "
                                      "text-only understanding table"),
+    text_only: bool = typer.Option(False, "--text-only", help="print only the text side's understanding of "
+                                   "TEST-worded sentences (seconds; no images are scored)"),
     threads: int = typer.Option(2, min=1, help="torch threads for scoring (1 is faster on a crowded CPU)"),
     ground: str = typer.Option("", "--ground", help="comma list of grounders for the ground benchmark (e.g. "
                                "robomap,point,composed,robomap-ground; the oracle row is always added); "
@@ -249,6 +251,17 @@ def grounding_cmd(
     from mapnav.robomap.grounder import SHIPPED_WEIGHTS
 
     console = Console()
+    if text_only:
+        from mapnav.robomap.understanding import TextUnderstanding, score, template_texts
+
+        understanding = TextUnderstanding()
+        test_texts = template_texts("test", text_samples, seed=0)
+        understood = score(lambda pairs: understanding.understand_many([t for t, _ in pairs]), test_texts)
+        console.print(_understanding_table(understood, f"Text-only understanding on {len(test_texts)} TEST-worded "
+                                                       "sentences"))
+        if json_out:
+            typer.echo(json.dumps({"text_side": str(understanding.weights), "understanding": understood}))
+        return
     if data is None:
         with contextlib.redirect_stdout(sys.stderr):  # the datagen progress bar must not mix with --json
             data = bm.heldout_data_dir(progress=True)

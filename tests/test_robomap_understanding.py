@@ -56,8 +56,10 @@ HAND_WRITTEN = [
     ("drive behind the refrigerator please", "absent", ()),
     ("could you take me to the nearest bicycle", "absent", ()),
 ]
-# Measured on the shipped text side: see test_shipped_text_side_understands_hand_written_phrasings.
-HAND_WRITTEN_BAR = 0.85
+# The shipped text side reads all 36 right; the bar leaves a margin of two sentences (34 / 36).
+HAND_WRITTEN_BAR = 0.94
+# On 600 VAL-template sentences (seed 3) it measured relation 0.977, referent 0.992; bars 0.03 below.
+VAL_RELATION_BAR, VAL_REFERENT_BAR = 0.947, 0.962
 
 
 def test_labels_and_understanding_of_specs():
@@ -147,6 +149,14 @@ def test_shipped_text_side_understands_hand_written_phrasings():
     assert sum(right) / len(right) >= HAND_WRITTEN_BAR, wrong
     assert all(0.0 <= u.confidence <= 1.0 for u in got)
     assert und("go to the grand piano").relation == "absent"
+
+
+def test_shipped_text_side_reads_val_phrasings():
+    """A regression bar on VAL-template sentences (the split that chose the text side), per relation too."""
+    und = U.TextUnderstanding()
+    m = U.score(lambda pairs: und.understand_many([t for t, _ in pairs]), U.template_texts("val", 600, seed=3))
+    assert m["relation"] >= VAL_RELATION_BAR and m["referent"] >= VAL_REFERENT_BAR, m
+    assert min(v["relation"] for v in m["per_relation"].values()) >= 0.7, m["per_relation"]
 
 
 def test_shipped_text_side_is_pinned_and_named_in_its_card():

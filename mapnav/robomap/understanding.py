@@ -2,10 +2,11 @@
 
 Why learned: the frozen MiniLM sentence vectors do not separate the words that carry a goal ("the
 near side of the chair" lies at cosine 0.93 from "the far side of the chair"); the mapping from words
-to relations has to come from training data. `TextSide` is a small transformer over MiniLM's frozen
-token embeddings (its word-piece vocabulary and embedding layer, read from the same sha256-pinned
-files as `text.TextEncoder`), trained text-only on large batches from the compositional grammar
-(`mapnav.tasks.grammar`) and the TRAIN templates, with two heads:
+to relations has to come from training data. `TextSide` is a small transformer adapter over MiniLM's
+token features, read from the same sha256-pinned files as `text.TextEncoder`: its embedding layer
+alone, or after some of its transformer layers (frozen, or the top ones fine-tuned and shipped in the
+text side; `TextSideConfig.minilm_layers` / `tuned_layers`), trained text-only on large batches from
+the compositional grammar (`mapnav.tasks.grammar`) and the TRAIN templates, with two heads:
 - relation: the 11 relations of `tasks.spec.RELATIONS` and "absent" (an object no world has);
 - referents: per slot (2), the category filling it, "path", "room", "absent" or "none" (slot unused).
 

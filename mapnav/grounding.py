@@ -42,35 +42,6 @@ class Understanding:
 UNKNOWN = Understanding(None, (), 0.0)
 
 
-def understanding_of(spec, confidence: float = 1.0) -> Understanding:
-    """The understanding a goal spec stands for: its relation (or "absent" when it names something no
-    world has) and the category of each slot ("path" for along, "room" for the whole room)."""
-    from mapnav.tasks.spec import ANY_PATH, ROOM, category_of
-
-    if spec.names_absent():
-        return Understanding("absent", (), confidence)
-    if spec.relation == "along":
-        return Understanding("along", (ANY_PATH,), confidence)
-    objects = tuple(ROOM if n == ROOM else (category_of(n) or n) for n in spec.objects)
-    return Understanding(spec.relation, objects, confidence)
-
-
-def understood_spec(grounder, instruction: str):
-    """The goal spec the words ask for: the grounder's `understand` when it names a relation and its
-    objects, else the task templates' parser; None when neither reads them."""
-    from mapnav.tasks.phrasings import parse
-    from mapnav.tasks.spec import GoalSpec
-
-    text = validate_instruction(instruction)
-    u = grounder.understand(text)
-    if u.relation is not None and u.relation != "absent" and u.objects:
-        try:
-            return GoalSpec(relation=u.relation, objects=list(u.objects))
-        except ValueError:
-            pass
-    return parse(text)
-
-
 @dataclass(frozen=True)
 class View:
     """What a grounder looks at. The simulator's `Frame` is a View; `View(rgb=img)` is a plain image.

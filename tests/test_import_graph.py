@@ -10,6 +10,9 @@ import mapnav
 
 ROOT = Path(mapnav.__file__).resolve().parent
 INDEPENDENT_OF_ROBOMAP = ("mapnav.sim", "mapnav.tasks", "mapnav.mapping")
+# The base layer (errors, poses, files, YAML, worker pools, the Grounder contract) imports nothing of mapnav above it.
+# mapnav.observers belongs to it too but names the navigator's types in annotations (TYPE_CHECKING only).
+BASE = ("mapnav.errors", "mapnav.geometry", "mapnav.fileio", "mapnav.yamlfile", "mapnav.backends", "mapnav.grounding")
 # Cycles tolerated by name (none): any cycle not listed fails, and so does a listed one that is gone.
 KNOWN_CYCLES: list[list[str]] = []
 
@@ -94,6 +97,12 @@ def test_no_import_cycles():
 def test_simulator_tasks_and_mapping_do_not_import_the_learned_model():
     bad = [f"{m} imports {t}" for m, ts in import_graph().items() if m.startswith(INDEPENDENT_OF_ROBOMAP)
            for t in ts if t.startswith("mapnav.robomap")]
+    assert not bad, bad
+
+
+def test_the_base_layer_imports_only_itself():
+    g = import_graph()
+    bad = [f"{m} imports {t}" for m in BASE for t in sorted(g[m]) if t not in BASE]
     assert not bad, bad
 
 

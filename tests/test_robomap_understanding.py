@@ -8,9 +8,9 @@ import pytest
 import torch
 
 from mapnav.errors import MapnavError
-from mapnav.grounding import UNKNOWN, Understanding, understanding_of
+from mapnav.grounding import UNKNOWN, Understanding
 from mapnav.robomap import understanding as U
-from mapnav.tasks.spec import RELATIONS, GoalSpec
+from mapnav.tasks.spec import RELATIONS, GoalSpec, understanding_of
 
 
 def spec(relation, *objects, distance=None):

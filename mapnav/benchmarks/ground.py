@@ -32,6 +32,8 @@ from mapnav.robomap.grounder import object_text
 
 ABSENT = "absent"
 ROBOMAP_ROWS = ("robomap", "point", "composed", "robomap-ground")  # the rows `robomap_rows` builds
+ORACLE_ROW = "oracle (projected)"  # the label's own image mask, lifted
+ORACLE_ROW_THRESHOLD = 0.5  # that heatmap peaks at 1 where the region is in view, 0 where none is: halfway
 GroundFn = Callable[[Any, str], np.ndarray]  # (view sample, instruction) -> float32 [rows, cols]
 
 
@@ -123,16 +125,17 @@ def evaluate_ground(grounders: dict[str, tuple[GroundFn, float]], data_dir: str 
                     max_samples: int | None = None, oracle: bool = True, progress: bool = False) -> dict[str, Any]:
     """Score every grounder (name -> (ground fn, refusal threshold)) on the shards in data_dir.
 
-    `oracle` adds the "oracle (projected)" row: the label's image mask lifted like any image heatmap.
+    `oracle` adds the ORACLE_ROW ("oracle (projected)"): the label's image mask lifted like any image heatmap.
     Returns {"grounders": {name: summary}, "samples", "views", "seconds", "data", "split"}.
     """
     from mapnav.robomap.benchmark import progress_bar
     from mapnav.robomap.dataset import GroundingDataset, unpack_ground, unpack_mask
+    from mapnav.tasks.oracle import ORACLE_SIGMA
     from mapnav.tasks.synthesis import mask_heatmap
 
     ds = GroundingDataset(Path(data_dir), split)
     chosen = ds.evenly_spaced(max_samples)
-    names = list(grounders) + (["oracle (projected)"] if oracle else [])
+    names = list(grounders) + ([ORACLE_ROW] if oracle else [])
     rows: dict[str, dict[str, list]] = {n: defaultdict(list) for n in names}
     views = 0
     t0 = time.perf_counter()
@@ -150,7 +153,7 @@ def evaluate_ground(grounders: dict[str, tuple[GroundFn, float]], data_dir: str 
                 region = unpack_ground(d["ground_bits"][j])
                 scored = {name: fn(sample, text) for name, (fn, _) in grounders.items()}
                 if oracle:
-                    scored["oracle (projected)"] = sample.lifter.lift(mask_heatmap(unpack_mask(d["eval_bits"][j]), 1.5))
+                    scored[ORACLE_ROW] = sample.lifter.lift(mask_heatmap(unpack_mask(d["eval_bits"][j]), ORACLE_SIGMA))
                 for name, values in scored.items():
                     rows[name][rel].append((peak_in_region(values, region) if rel != ABSENT else 0.0,
                                             float(values.max())))
@@ -159,6 +162,6 @@ def evaluate_ground(grounders: dict[str, tuple[GroundFn, float]], data_dir: str 
     finally:
         if bar is not None:
             bar[0].stop()
-    thresholds = {n: grounders[n][1] for n in grounders} | ({"oracle (projected)": 0.5} if oracle else {})
+    thresholds = {n: grounders[n][1] for n in grounders} | ({ORACLE_ROW: ORACLE_ROW_THRESHOLD} if oracle else {})
     return {"grounders": {n: _summary(rows[n], thresholds[n]) for n in names}, "samples": int(len(chosen)),
             "views": views, "seconds": round(time.perf_counter() - t0, 2), "data": str(data_dir), "split": split}

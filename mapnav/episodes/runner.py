@@ -48,7 +48,7 @@ def _finite_or_none(x: float | None, digits: int = 4) -> float | None:
 
 def _understood_right(understood, spec) -> bool:
     """Whether the grounder's understanding names the episode's relation and slot categories."""
-    from mapnav.grounding import understanding_of
+    from mapnav.tasks.spec import understanding_of
 
     want = understanding_of(spec)
     return understood.relation == want.relation and tuple(understood.objects) == want.objects

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from mapnav.grounding import Heatmap
 from mapnav.sim.frame import Frame
 
 
@@ -53,9 +54,9 @@ def pixel_rays(frame: Frame, v: np.ndarray, u: np.ndarray) -> PixelRays:
     return PixelRays(np.stack([u, v], axis=1), xyz_hit, xy_ground, hit, valid, t.copy())
 
 
-def resize_to_frame(values: np.ndarray, frame: Frame) -> np.ndarray:
+def resize_to_frame(values: np.ndarray | Heatmap, frame: Frame) -> np.ndarray:
     """float32 [H, W] heatmap in the frame's resolution (bilinear resize when the model's differs)."""
-    vals = np.asarray(getattr(values, "values", values), dtype=np.float32)
+    vals = np.asarray(values.values if isinstance(values, Heatmap) else values, dtype=np.float32)
     if vals.ndim != 2:
         raise ValueError(f"heatmap must be 2-D [H, W], got shape {vals.shape}")
     h, w = frame.shape

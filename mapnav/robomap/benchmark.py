@@ -31,6 +31,7 @@ import numpy as np
 from mapnav.errors import MapnavError
 from mapnav.grounding import View
 from mapnav.robomap.model import refuse_threshold
+from mapnav.robomap.text import TEXT_DIM
 
 BATCH = 32
 THREADS = 2
@@ -230,8 +231,7 @@ def _interleaved_ms(fns: dict[str, Any], repeats: int, warmup: int = 2) -> dict[
 
 
 def _text_dim(model) -> int:
-    cfg = getattr(model, "config", None)
-    return int(cfg.backbone.text_dim) if cfg is not None else 384
+    return int(model.config.backbone.text_dim) if model.config is not None else TEXT_DIM
 
 
 def _inputs(model, seed: int = 0):
@@ -241,7 +241,7 @@ def _inputs(model, seed: int = 0):
     gen = torch.Generator().manual_seed(seed)
     img = torch.randint(0, 256, (1, 3, 224, 224), dtype=torch.uint8, generator=gen)
     text = torch.nn.functional.normalize(torch.randn(1, _text_dim(model), generator=gen), dim=1)
-    tokens = getattr(model, "text_tokens", 0)
+    tokens = model.text_tokens
     if tokens:  # a typical 12-token instruction, the rest padding
         words = torch.zeros(1, tokens, _text_dim(model))
         words[:, :12] = torch.randn(1, min(12, tokens), _text_dim(model), generator=gen)
@@ -301,7 +301,7 @@ def timing(model, repeats: int = 20, world: str = "sweepers") -> dict[str, Any]:
         with torch.inference_mode():
             f_low = model.backbone(x, text)  # [1, C, 16, 16]
         channels = int(f_low.shape[1])
-        base = model.config.decoder if getattr(model, "config", None) is not None else DecoderConfig()
+        base = model.config.decoder if model.config is not None else DecoderConfig()
         ahd = model.decoder if isinstance(model.decoder, AdaptiveHeatmapDecoder) else \
             build_decoder(channels, replace(base, name="ahd"))
         bilinear = build_decoder(channels, replace(base, name="bilinear"))

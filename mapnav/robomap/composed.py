@@ -22,8 +22,9 @@ import math
 
 import numpy as np
 
-from mapnav.grounding import register_grounder, understood_spec
+from mapnav.grounding import register_grounder
 from mapnav.robomap.grounder import RobomapGrounder, object_text
+from mapnav.tasks.phrasings import understood_spec
 
 OBJECT_MIN_HEAT = 0.2  # an object blob's cells are >= max(this, half the heatmap's peak)
 

@@ -29,9 +29,10 @@ import numpy as np
 import torch
 from torch import nn
 
-from mapnav.grounding import GroundHeatmap, as_view, register_grounder, understood_spec
+from mapnav.grounding import GroundHeatmap, as_view, register_grounder
 from mapnav.mapping.ground import GROUND_GRID, GroundGrid, Lifter
 from mapnav.robomap.grounder import RobomapGrounder, object_text
+from mapnav.tasks.phrasings import understood_spec
 from mapnav.tasks.spec import RELATIONS
 
 STREAM_RELATIONS = tuple(RELATIONS) + ("unknown",)  # conditioning classes

@@ -32,7 +32,7 @@ from torch import nn
 from mapnav.errors import MapnavError
 from mapnav.fileio import read_json_config
 from mapnav.sim.categories import CATEGORIES
-from mapnav.tasks.spec import ABSENT_NAMES, RELATIONS, GoalSpec, category_of
+from mapnav.tasks.spec import ABSENT_NAMES, RELATIONS, GoalSpec, category_of, understanding_of
 
 ABSENT = "absent"
 NONE = "none"
@@ -47,9 +47,7 @@ SHIPPED_TEXT = Path(__file__).parent / "weights" / "robomap-text.safetensors"
 
 
 def labels(spec: GoalSpec) -> tuple[int, tuple[int, ...]]:
-    """(relation class, one referent class per slot) of a goal spec (`grounding.understanding_of`)."""
-    from mapnav.grounding import understanding_of
-
+    """(relation class, one referent class per slot) of a goal spec (`tasks.spec.understanding_of`)."""
     u = understanding_of(spec)
     refs = list(u.objects) if u.relation != ABSENT else [
         ABSENT if n in ABSENT_NAMES else (category_of(n) or NONE) for n in spec.objects]
@@ -359,7 +357,6 @@ def template_texts(split: str, n: int, seed: int) -> list[tuple[str, GoalSpec]]:
 def score(understand, pairs: list[tuple[str, GoalSpec]]) -> dict[str, Any]:
     """Text-only accuracy against each spec's `understanding_of`: relation (of the 12 classes) and
     referents (every used slot right), overall and per relation. `understand`: pairs -> Understandings."""
-    from mapnav.grounding import understanding_of
 
     per: dict[str, list[int]] = {}
     rel_ok = ref_ok = 0

@@ -15,7 +15,7 @@ import numpy as np
 from mapnav.errors import MapnavError
 from mapnav.geometry import Pose2D
 from mapnav.grounding import (
-    Grounder, Heatmap, Understanding, View, as_view, register_grounder, understanding_of, validate_instruction,
+    Grounder, Heatmap, Understanding, View, as_view, register_grounder, validate_instruction,
 )
 from mapnav.tasks.synthesis import mask_heatmap
 from mapnav.sim.frame import Frame
@@ -23,7 +23,7 @@ from mapnav.sim.world import World
 from mapnav.tasks.masks import region_mask
 from mapnav.tasks.phrasings import parse
 from mapnav.tasks.regions import Region, evaluate
-from mapnav.tasks.spec import GoalSpec
+from mapnav.tasks.spec import GoalSpec, understanding_of
 
 
 ORACLE_SIGMA = 1.5  # pixels of fall-off outside the region mask

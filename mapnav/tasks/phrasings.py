@@ -28,6 +28,7 @@ from typing import Literal
 import numpy as np
 from pydantic import ValidationError
 
+from mapnav.grounding import validate_instruction
 from mapnav.sim.categories import CATEGORIES
 from mapnav.tasks.spec import ABSENT_NAMES, ANY_PATH, ROOM, GoalSpec, category_of
 
@@ -442,7 +443,22 @@ def all_templates(split: Split | None = None) -> list[tuple[str, str]]:
     return [(f, t) for table in tables for f, ts in table.items() for t in ts]
 
 
+def understood_spec(grounder, instruction: str):
+    """The goal spec the words ask for: the grounder's `understand` when it names a relation and its
+    objects, else the task templates' parser; None when neither reads them."""
+    text = validate_instruction(instruction)
+    u = grounder.understand(text)
+    if u.relation is not None and u.relation != "absent" and u.objects:
+        try:
+            return GoalSpec(relation=u.relation, objects=list(u.objects))
+        except ValueError:
+            pass
+    return parse(text)
+
+
 __all__ = [
     "FAMILIES", "PATH_WORDS", "SPLITS", "TEST", "TRAIN", "VAL", "VAL_FAMILIES", "all_templates", "canonical_wording", "family_of", "match", "normalise", "parse",
     "phrase", "plural_words", "pluralise", "recombined_templates", "rephrase", "singular_words", "split_of",
+    "understood_spec",
 ]
+

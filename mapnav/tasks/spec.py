@@ -22,6 +22,7 @@ from typing import Any
 from pydantic import BaseModel, ConfigDict, ValidationError, field_validator, model_validator
 
 from mapnav.errors import MapnavError
+from mapnav.grounding import Understanding
 from mapnav.sim.categories import ABSENT_NOUNS, CATEGORIES
 
 ANY_PATH = "path"  # `along` object meaning "the path nearest the start"
@@ -146,3 +147,14 @@ def goal_spec_from_data(data: Any, source: str = "goal") -> GoalSpec:
         msg = "unknown key" if e["type"] == "extra_forbidden" else e["msg"].removeprefix("Value error, ")
         field = ".".join(str(x) for x in e["loc"])  # empty for whole-spec checks: their message names it
         raise MapnavError(f"{source}: {field}: {msg}" if field else f"{source}: {msg}") from None
+
+
+def understanding_of(spec: GoalSpec, confidence: float = 1.0) -> Understanding:
+    """The understanding a goal spec stands for: its relation (or "absent" when it names something no
+    world has) and the category of each slot ("path" for along, "room" for the whole room)."""
+    if spec.names_absent():
+        return Understanding("absent", (), confidence)
+    if spec.relation == "along":
+        return Understanding("along", (ANY_PATH,), confidence)
+    objects = tuple(ROOM if n == ROOM else (category_of(n) or n) for n in spec.objects)
+    return Understanding(spec.relation, objects, confidence)

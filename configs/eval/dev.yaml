@@ -6,7 +6,7 @@ episodes:
   world: random-indoor
   seed: 3000001
   start: [1.4, 7.63, -0.12]
-  instruction: i need you at the trash can
+  instruction: come over to the trash can
   goal:
     relation: at
     objects: [trash_can]
@@ -15,7 +15,7 @@ episodes:
   world: random-indoor
   seed: 3000001
   start: [1.4, 7.63, -0.12]
-  instruction: the side of the refrigerator away from you
+  instruction: pull up behind the refrigerator
   goal:
     relation: behind
     objects: [refrigerator]
@@ -24,7 +24,7 @@ episodes:
   world: random-indoor
   seed: 3000001
   start: [1.4, 7.63, -0.12]
-  instruction: the side of the desk facing you
+  instruction: pull up in front of the desk
   goal:
     relation: in_front_of
     objects: [table]
@@ -33,7 +33,7 @@ episodes:
   world: random-indoor
   seed: 3000001
   start: [1.4, 7.63, -0.12]
-  instruction: pull up on the left of the table
+  instruction: go left of the table
   goal:
     relation: left_of
     objects: [table]
@@ -51,7 +51,7 @@ episodes:
   world: random-indoor
   seed: 3000002
   start: [1.18, 3.66, 0.085]
-  instruction: i need you at the shelving unit
+  instruction: come over to the shelving unit
   goal:
     relation: at
     objects: [shelf]
@@ -60,7 +60,7 @@ episodes:
   world: random-indoor
   seed: 3000002
   start: [1.18, 3.66, 0.085]
-  instruction: the side of the seat facing you
+  instruction: pull up in front of the seat
   goal:
     relation: in_front_of
     objects: [chair]
@@ -69,7 +69,7 @@ episodes:
   world: random-indoor
   seed: 3000002
   start: [1.18, 3.66, 0.085]
-  instruction: pull up on the left of the seat
+  instruction: go left of the seat
   goal:
     relation: left_of
     objects: [chair]
@@ -78,7 +78,7 @@ episodes:
   world: random-indoor
   seed: 3000003
   start: [1.12, 3.93, 0.222]
-  instruction: roll over to the doorway
+  instruction: i need you at the doorway
   goal:
     relation: at
     objects: [door]
@@ -87,7 +87,7 @@ episodes:
   world: random-indoor
   seed: 3000003
   start: [1.12, 3.93, 0.222]
-  instruction: go to the farthest seat you can see
+  instruction: the distant seat
   goal:
     relation: farthest
     objects: [chair]
@@ -114,7 +114,7 @@ episodes:
   world: random-indoor
   seed: 3000004
   start: [1.19, 6.2, 0.141]
-  instruction: the side of the horse away from you
+  instruction: pull up behind the horse
   goal:
     relation: behind
     objects: [horse]
@@ -123,7 +123,7 @@ episodes:
   world: random-indoor
   seed: 3000004
   start: [1.19, 6.2, 0.141]
-  instruction: the side of the desk away from you
+  instruction: the desk's back side
   goal:
     relation: behind
     objects: [table]
@@ -150,7 +150,7 @@ episodes:
   world: random-indoor
   seed: 3000005
   start: [0.84, 5.42, 0.045]
-  instruction: get behind the seat
+  instruction: the side of the seat away from you
   goal:
     relation: behind
     objects: [chair]
@@ -159,7 +159,7 @@ episodes:
   world: random-indoor
   seed: 3000005
   start: [0.84, 5.42, 0.045]
-  instruction: the cleaning machine furthest from you
+  instruction: the cleaning machine that is farthest away
   goal:
     relation: farthest
     objects: [sweeper]
@@ -168,7 +168,7 @@ episodes:
   world: random-indoor
   seed: 3000005
   start: [0.84, 5.42, 0.045]
-  instruction: get in front of the television
+  instruction: the side of the television facing you
   goal:
     relation: in_front_of
     objects: [television]
@@ -195,7 +195,7 @@ episodes:
   world: random-indoor
   seed: 3000006
   start: [0.8, 3.34, -0.19]
-  instruction: pull up behind the seat
+  instruction: the seat's back side
   goal:
     relation: behind
     objects: [chair]
@@ -204,7 +204,7 @@ episodes:
   world: random-indoor
   seed: 3000006
   start: [0.8, 3.34, -0.19]
-  instruction: get in front of the park bench
+  instruction: the side of the park bench facing you
   goal:
     relation: in_front_of
     objects: [bench]
@@ -222,7 +222,7 @@ episodes:
   world: random-indoor
   seed: 3000007
   start: [1.03, 5.76, 0.189]
-  instruction: get behind the chair
+  instruction: the side of the chair away from you
   goal:
     relation: behind
     objects: [chair]
@@ -231,7 +231,7 @@ episodes:
   world: random-indoor
   seed: 3000007
   start: [1.03, 5.76, 0.189]
-  instruction: find the gap between the crates
+  instruction: the floor dividing the two crates
   goal:
     relation: between
     objects: [box, box]
@@ -240,7 +240,7 @@ episodes:
   world: random-indoor
   seed: 3000007
   start: [1.03, 5.76, 0.189]
-  instruction: go to the farthest crate you can see
+  instruction: the back crate
   goal:
     relation: farthest
     objects: [box]
@@ -258,7 +258,7 @@ episodes:
   world: random-indoor
   seed: 3000008
   start: [0.96, 4.65, -0.084]
-  instruction: find the gap between the chairs
+  instruction: go to the middle of the two chairs
   goal:
     relation: between
     objects: [chair, chair]
@@ -267,7 +267,7 @@ episodes:
   world: random-indoor
   seed: 3000008
   start: [0.96, 4.65, -0.084]
-  instruction: go left of the table
+  instruction: the open floor on the table's left
   goal:
     relation: left_of
     objects: [table]
@@ -276,7 +276,7 @@ episodes:
   world: random-indoor
   seed: 3000008
   start: [0.96, 4.65, -0.084]
-  instruction: go to the nearest desk you can see
+  instruction: the desk closest to you
   goal:
     relation: nearest
     objects: [table]
@@ -294,7 +294,7 @@ episodes:
   world: random-indoor
   seed: 3000009
   start: [1.03, 2.53, 0.185]
-  instruction: i need you at the grand piano
+  instruction: come over to the grand piano
   goal:
     relation: at
     objects: [grand_piano]
@@ -303,7 +303,7 @@ episodes:
   world: random-indoor
   seed: 3000009
   start: [1.03, 2.53, 0.185]
-  instruction: i need you at the tree
+  instruction: come over to the tree
   goal:
     relation: at
     objects: [tree]
@@ -312,7 +312,7 @@ episodes:
   world: random-indoor
   seed: 3000009
   start: [1.03, 2.53, 0.185]
-  instruction: the bench that is farthest away
+  instruction: go to the farthest bench you can see
   goal:
     relation: farthest
     objects: [bench]
@@ -321,7 +321,7 @@ episodes:
   world: random-indoor
   seed: 3000009
   start: [1.03, 2.53, 0.185]
-  instruction: the box that is farthest away
+  instruction: the distant box
   goal:
     relation: farthest
     objects: [box]
@@ -330,7 +330,7 @@ episodes:
   world: random-indoor
   seed: 3000010
   start: [0.86, 5.28, 0.214]
-  instruction: pull up in front of the floor sweeper
+  instruction: the spot facing the floor sweeper
   goal:
     relation: in_front_of
     objects: [sweeper]
@@ -339,7 +339,7 @@ episodes:
   world: random-indoor
   seed: 3000010
   start: [0.86, 5.28, 0.214]
-  instruction: head to the left side of the shelving unit
+  instruction: pull up on the left of the shelving unit
   goal:
     relation: left_of
     objects: [shelf]
@@ -348,7 +348,7 @@ episodes:
   world: random-indoor
   seed: 3000010
   start: [0.86, 5.28, 0.214]
-  instruction: go somewhere by the potted plant
+  instruction: be near the potted plant
   goal:
     relation: near
     objects: [plant]
@@ -357,7 +357,7 @@ episodes:
   world: random-indoor
   seed: 3000010
   start: [0.86, 5.28, 0.214]
-  instruction: stay close to the shelf
+  instruction: go somewhere by the shelf
   goal:
     relation: near
     objects: [shelf]
@@ -366,7 +366,7 @@ episodes:
   world: random-indoor
   seed: 3000011
   start: [1.12, 5.8, -0.147]
-  instruction: go left of the dog
+  instruction: the free space to the left of the dog
   goal:
     relation: left_of
     objects: [dog]
@@ -375,7 +375,7 @@ episodes:
   world: random-indoor
   seed: 3000012
   start: [1.06, 4.5, -0.203]
-  instruction: find the gap between the boxes
+  instruction: go to the middle of the two boxes
   goal:
     relation: between
     objects: [box, box]
@@ -384,7 +384,7 @@ episodes:
   world: random-indoor
   seed: 3000012
   start: [1.06, 4.5, -0.203]
-  instruction: the crate furthest from you
+  instruction: the crate that is farthest away
   goal:
     relation: farthest
     objects: [box]
@@ -393,7 +393,7 @@ episodes:
   world: random-indoor
   seed: 3000012
   start: [1.06, 4.5, -0.203]
-  instruction: go to the nearest box you can see
+  instruction: the box near you
   goal:
     relation: nearest
     objects: [box]
@@ -402,7 +402,7 @@ episodes:
   world: random-indoor
   seed: 3000012
   start: [1.06, 4.5, -0.203]
-  instruction: head to the right side of the box
+  instruction: pull up on the right of the box
   goal:
     relation: right_of
     objects: [box]
@@ -420,7 +420,7 @@ episodes:
   world: random-indoor
   seed: 3000013
   start: [0.82, 3.63, -0.171]
-  instruction: the shelving unit closest to you
+  instruction: go to the shelving unit that is closest by
   goal:
     relation: nearest
     objects: [shelf]
@@ -438,7 +438,7 @@ episodes:
   world: random-indoor
   seed: 3000013
   start: [0.82, 3.63, -0.171]
-  instruction: go right of the cleaning machine
+  instruction: the free space to the right of the cleaning machine
   goal:
     relation: right_of
     objects: [sweeper]
@@ -447,7 +447,7 @@ episodes:
   world: random-indoor
   seed: 3000015
   start: [1.21, 4.97, 0.011]
-  instruction: pull up on the right of the table
+  instruction: go right of the table
   goal:
     relation: right_of
     objects: [table]
@@ -456,7 +456,7 @@ episodes:
   world: random-outdoor
   seed: 3000001
   start: [0.0, 1.38, -0.146]
-  instruction: go forward 4 m on the walkway
+  instruction: keep to the walkway for 4 m, then stop
   goal:
     relation: along
     objects: [path]
@@ -475,7 +475,7 @@ episodes:
   world: random-outdoor
   seed: 3000001
   start: [0.0, 1.38, -0.146]
-  instruction: pull up in front of the fountain
+  instruction: the spot facing the fountain
   goal:
     relation: in_front_of
     objects: [fountain]
@@ -484,7 +484,7 @@ episodes:
   world: random-outdoor
   seed: 3000001
   start: [0.0, 1.38, -0.146]
-  instruction: be near the fire hydrant
+  instruction: the floor next to the fire hydrant
   goal:
     relation: near
     objects: [hydrant]
@@ -493,7 +493,7 @@ episodes:
   world: random-outdoor
   seed: 3000002
   start: [0.0, -1.67, 0.111]
-  instruction: go to the middle of the two park benches
+  instruction: the free space separating the park benches
   goal:
     relation: between
     objects: [bench, bench]
@@ -502,7 +502,7 @@ episodes:
   world: random-outdoor
   seed: 3000002
   start: [0.0, -1.67, 0.111]
-  instruction: go to the middle of the two trees
+  instruction: the free space separating the trees
   goal:
     relation: between
     objects: [tree, tree]
@@ -529,7 +529,7 @@ episodes:
   world: random-outdoor
   seed: 3000003
   start: [0.0, 1.54, -0.085]
-  instruction: pull up in front of the park bench
+  instruction: the spot facing the park bench
   goal:
     relation: in_front_of
     objects: [bench]
@@ -538,7 +538,7 @@ episodes:
   world: random-outdoor
   seed: 3000003
   start: [0.0, 1.54, -0.085]
-  instruction: head to the left side of the bench
+  instruction: pull up on the left of the bench
   goal:
     relation: left_of
     objects: [bench]
@@ -565,7 +565,7 @@ episodes:
   world: random-outdoor
   seed: 3000004
   start: [0.0, -1.96, 0.066]
-  instruction: go forward 4 meters on the track
+  instruction: keep to the track for 4 meters, then stop
   goal:
     relation: along
     objects: [path]
@@ -575,7 +575,7 @@ episodes:
   world: random-outdoor
   seed: 3000004
   start: [0.0, -1.96, 0.066]
-  instruction: get yourself to the guitar
+  instruction: roll over to the guitar
   goal:
     relation: at
     objects: [guitar]
@@ -593,7 +593,7 @@ episodes:
   world: random-outdoor
   seed: 3000004
   start: [0.0, -1.96, 0.066]
-  instruction: head to the left side of the garbage can
+  instruction: pull up on the left of the garbage can
   goal:
     relation: left_of
     objects: [trash_can]
@@ -602,7 +602,7 @@ episodes:
   world: random-outdoor
   seed: 3000005
   start: [0.0, -1.9, -0.178]
-  instruction: go forward 4 metres on the path
+  instruction: keep to the path for 4 metres, then stop
   goal:
     relation: along
     objects: [path]
@@ -630,7 +630,7 @@ episodes:
   world: random-outdoor
   seed: 3000005
   start: [0.0, -1.9, -0.178]
-  instruction: the park bench that is nearest
+  instruction: the park bench closest to you
   goal:
     relation: nearest
     objects: [bench]
@@ -639,7 +639,7 @@ episodes:
   world: random-outdoor
   seed: 3000006
   start: [0.0, -0.58, 0.078]
-  instruction: go forward 4 m on the path
+  instruction: keep to the path for 4 m, then stop
   goal:
     relation: along
     objects: [path]
@@ -649,7 +649,7 @@ episodes:
   world: random-outdoor
   seed: 3000006
   start: [0.0, -0.58, 0.078]
-  instruction: roll over to the grass patch
+  instruction: i need you at the grass patch
   goal:
     relation: at
     objects: [lawn]
@@ -658,7 +658,7 @@ episodes:
   world: random-outdoor
   seed: 3000006
   start: [0.0, -0.58, 0.078]
-  instruction: the side of the park bench away from you
+  instruction: the park bench's back side
   goal:
     relation: behind
     objects: [bench]
@@ -667,7 +667,7 @@ episodes:
   world: random-outdoor
   seed: 3000006
   start: [0.0, -0.58, 0.078]
-  instruction: the clear part of the patch of grass
+  instruction: somewhere free on the patch of grass
   goal:
     relation: free_space_in
     objects: [lawn]
@@ -676,7 +676,7 @@ episodes:
   world: random-outdoor
   seed: 3000007
   start: [0.0, 0.41, 0.139]
-  instruction: go forward 4 m on the walkway
+  instruction: keep to the walkway for 4 m, then stop
   goal:
     relation: along
     objects: [path]
@@ -686,7 +686,7 @@ episodes:
   world: random-outdoor
   seed: 3000007
   start: [0.0, 0.41, 0.139]
-  instruction: pull up in front of the bin
+  instruction: the spot facing the bin
   goal:
     relation: in_front_of
     objects: [trash_can]
@@ -695,7 +695,7 @@ episodes:
   world: random-outdoor
   seed: 3000007
   start: [0.0, 0.41, 0.139]
-  instruction: go to the nearest bin you can see
+  instruction: the bin near you
   goal:
     relation: nearest
     objects: [trash_can]
@@ -713,7 +713,7 @@ episodes:
   world: random-outdoor
   seed: 3000008
   start: [0.0, -0.85, -0.172]
-  instruction: go forward 4 meters on the footpath
+  instruction: keep to the footpath for 4 meters, then stop
   goal:
     relation: along
     objects: [path]
@@ -723,7 +723,7 @@ episodes:
   world: random-outdoor
   seed: 3000008
   start: [0.0, -0.85, -0.172]
-  instruction: pull up behind the tree
+  instruction: the tree's back side
   goal:
     relation: behind
     objects: [tree]
@@ -732,7 +732,7 @@ episodes:
   world: random-outdoor
   seed: 3000008
   start: [0.0, -0.85, -0.172]
-  instruction: go to the middle of the two trees
+  instruction: the spot flanked by the trees
   goal:
     relation: between
     objects: [tree, tree]
@@ -741,7 +741,7 @@ episodes:
   world: random-outdoor
   seed: 3000008
   start: [0.0, -0.85, -0.172]
-  instruction: go right of the fire hydrant
+  instruction: the open floor on the fire hydrant's right
   goal:
     relation: right_of
     objects: [hydrant]
@@ -759,7 +759,7 @@ episodes:
   world: random-outdoor
   seed: 3000009
   start: [0.0, -0.64, -0.107]
-  instruction: i need you at the lamp post
+  instruction: come over to the lamp post
   goal:
     relation: at
     objects: [lamp_post]
@@ -786,7 +786,7 @@ episodes:
   world: random-outdoor
   seed: 3000010
   start: [0.0, -1.53, 0.087]
-  instruction: be near the lamp post
+  instruction: the floor next to the lamp post
   goal:
     relation: near
     objects: [lamp_post]
@@ -795,7 +795,7 @@ episodes:
   world: random-outdoor
   seed: 3000010
   start: [0.0, -1.53, 0.087]
-  instruction: stay close to the vending machine
+  instruction: go somewhere by the vending machine
   goal:
     relation: near
     objects: [vending_machine]
@@ -813,7 +813,7 @@ episodes:
   world: random-outdoor
   seed: 3000011
   start: [0.0, 0.62, 0.085]
-  instruction: go somewhere by the hydrant
+  instruction: be near the hydrant
   goal:
     relation: near
     objects: [hydrant]

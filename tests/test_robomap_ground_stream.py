@@ -58,3 +58,25 @@ def test_stream_config_is_recognised_and_validated(tmp_path):
     bad.write_text("kind: ground_stream\ntrain_data: a\nval_data: b\nstepz: 5\n")
     with pytest.raises(MapnavError, match="stepz.*unknown key.*line 4"):
         load_stream_config(bad)
+
+
+def test_mirrored_samples_swap_left_and_right_and_keep_the_grid_coordinates():
+    from mapnav.robomap.ground_stream import VIEW_CHANNELS
+    from mapnav.robomap.ground_train import mirrored
+
+    rows, cols = GROUND_GRID.shape
+    x = torch.zeros(3, IN_CHANNELS, rows, cols)
+    x[:, VIEW_CHANNELS:] = torch.from_numpy(coordinate_channels())
+    x[:, 0, 10, cols - 5] = 1.0  # the instruction's heat on the left (+y)
+    region = torch.zeros(3, rows, cols, dtype=torch.bool)
+    region[:, 10, cols - 5] = True
+    rel = torch.tensor([relation_index("left_of"), relation_index("right_of"), relation_index("behind")])
+    mx, mr, mrel = mirrored(x, region, rel, torch.tensor([True, True, False]))
+    assert [STREAM_RELATIONS[int(r)] for r in mrel] == ["right_of", "left_of", "behind"]
+    assert float(mx[0, 0, 10, 4]) == 1.0 and bool(mr[0, 10, 4]) and not bool(mr[0, 10, cols - 5])
+    assert torch.equal(mx[2], x[2]) and torch.equal(mr[2], region[2])  # not flipped
+    assert torch.equal(mx[:, VIEW_CHANNELS:], x[:, VIEW_CHANNELS:])  # the grid's coordinates describe the grid
+    assert float(x[0, 0, 10, 4]) == 0.0  # the inputs are not changed in place
+    # the grid is symmetric about the heading, so a mirrored cell sits at -y
+    ys = GROUND_GRID.centres()[1][0]
+    assert ys[4] == pytest.approx(-ys[cols - 5])

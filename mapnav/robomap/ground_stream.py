@@ -37,7 +37,8 @@ from mapnav.tasks.spec import RELATIONS
 
 STREAM_RELATIONS = tuple(RELATIONS) + ("unknown",)  # conditioning classes
 UNKNOWN_INDEX = len(STREAM_RELATIONS) - 1
-IN_CHANNELS = 9  # instruction, object A, object B, floor seen, object hits, x, y, cos bearing, sin bearing
+VIEW_CHANNELS = 5  # instruction, object A, object B, floor seen, object hits (then the coordinates)
+IN_CHANNELS = VIEW_CHANNELS + 4  # x, y, cos bearing, sin bearing
 STREAM_FORMAT = "mapnav-ground-stream"
 SHIPPED_STREAM = Path(__file__).parent / "weights" / "robomap-ground-stream.safetensors"
 
@@ -226,6 +227,6 @@ class RobomapGroundGrounder(RobomapGrounder):
                              T_world_ground=lifter.T_world_ground)
 
 
-__all__ = ["IN_CHANNELS", "RelationStream", "RobomapGroundGrounder", "STREAM_RELATIONS", "StreamConfig", "coordinate_channels",
+__all__ = ["IN_CHANNELS", "VIEW_CHANNELS", "RelationStream", "RobomapGroundGrounder", "STREAM_RELATIONS", "StreamConfig", "coordinate_channels",
            "ground_values", "load_stream", "region_loss", "relation_index", "save_stream",
            "stream_inputs"]

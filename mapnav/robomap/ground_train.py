@@ -43,6 +43,7 @@ class StreamTrainConfig(BaseModel):
     warmup_steps: int = 100
     weight_decay: float = 0.05
     unknown_rate: float = Field(0.15, ge=0.0, le=1.0)
+    mirror_rate: float = Field(0.0, ge=0.0, le=1.0)  # samples flipped left-right (see `mirrored`)
     bf16: bool = True
     threads: int = Field(2, ge=1)  # torch threads (1 on an oversubscribed machine: 2 spin against each other)
     seed: int = 0
@@ -190,6 +191,24 @@ class StreamData:
         return torch.cat([g, geo, self.coords.expand(len(t), -1, -1, -1)], dim=1)  # [B, 9, R, C]
 
 
+def mirrored(x: torch.Tensor, region: torch.Tensor, relation: torch.Tensor, flip: torch.Tensor):
+    """The samples where `flip` is set, seen in a mirror (y -> -y on the grid, which is symmetric about the
+    heading): the data channels and the region flip across the columns, the coordinate channels stay (they
+    describe the grid), and left_of and right_of trade places. Every other relation means the same mirrored."""
+    from mapnav.robomap.ground_stream import STREAM_RELATIONS, VIEW_CHANNELS
+
+    if not bool(flip.any()):
+        return x, region, relation
+    x, region, relation = x.clone(), region.clone(), relation.clone()
+    data = slice(0, VIEW_CHANNELS)
+    x[flip, data] = x[flip, data].flip(-1)
+    region[flip] = region[flip].flip(-1)
+    left, right = STREAM_RELATIONS.index("left_of"), STREAM_RELATIONS.index("right_of")
+    r = relation[flip]
+    relation[flip] = torch.where(r == left, right, torch.where(r == right, left, r))
+    return x, region, relation
+
+
 def evaluate_stream(stream, data: StreamData, batch: int = 64, bf16: bool = False) -> dict:
     """Ground peak-in-region (3 x 3 tolerance) overall and per relation on precomputed val grids."""
     from mapnav.robomap.ground_stream import STREAM_RELATIONS
@@ -262,11 +281,13 @@ def train_stream(cfg: StreamTrainConfig, progress: bool = True) -> dict:
         for g in opt.param_groups:
             g["lr"] = lr
         idx = rng.integers(0, len(train), cfg.batch_size)
-        rel = train.relation[idx].clone()
+        x, region, rel = train.inputs(idx), train.regions(idx), train.relation[idx].clone()
+        if cfg.mirror_rate > 0:
+            x, region, rel = mirrored(x, region, rel, torch.from_numpy(rng.random(len(idx)) < cfg.mirror_rate))
         rel[torch.from_numpy(rng.random(len(idx)) < cfg.unknown_rate)] = UNKNOWN_INDEX
         stream.train()
         with torch.autocast("cpu", dtype=torch.bfloat16, enabled=cfg.bf16):
-            loss = region_loss(stream(train.inputs(idx), rel, train.distance[idx]), train.regions(idx))
+            loss = region_loss(stream(x, rel, train.distance[idx]), region)
         opt.zero_grad()
         loss.backward()
         torch.nn.utils.clip_grad_norm_(stream.parameters(), 1.0)

@@ -2,8 +2,10 @@
 and an instruction in, a dense affordance `Heatmap` out.
 
 Implementations subclass `Grounder` and are picked by name from `GROUNDERS`: `robomap` (the learned
-model, the default), `point` (the same model collapsed to its argmax: the paper's points baseline) and
-`oracle` (ground truth from the simulator, for measuring and tests only; never a default). The base
+model with its ground-plane relation stream, the default), `robomap-image` (its image heatmap alone),
+`point` (the image heatmap collapsed to its argmax: the paper's points baseline), `composed` (its object
+heatmaps and the goal specs' region rules: a measuring stick) and `oracle` (ground truth from the
+simulator, for measuring and tests only; never a default). The base
 class declares everything a caller may use, with defaults, so no caller probes for attributes.
 """
 
@@ -70,6 +72,7 @@ class GroundHeatmap:
     x_min: float  # metres, ground frame
     y_min: float  # metres, ground frame
     T_world_ground: np.ndarray  # float64 [4, 4], ground frame -> world
+    support: np.ndarray | None = None  # bool [H, W]: the cells the grounder has an opinion on (None: all)
 
     def to_world_points(self) -> tuple[np.ndarray, np.ndarray]:
         """(xy_world float64 [H * W, 2] of the cell centres, values float32 [H * W])."""
@@ -192,8 +195,7 @@ def make_grounder(name: str, **kwargs) -> Grounder:
 
 
 # Modules whose import registers grounders (a new grounder's module goes here for the CLI to know it).
-BUILTIN_GROUNDER_MODULES = ("mapnav.robomap.grounder", "mapnav.robomap.composed", "mapnav.robomap.ground_stream",
-                            "mapnav.tasks.oracle")
+BUILTIN_GROUNDER_MODULES = ("mapnav.robomap.grounder", "mapnav.robomap.composed", "mapnav.tasks.oracle")
 
 
 def _load_builtin() -> None:

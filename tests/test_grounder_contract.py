@@ -1,4 +1,4 @@
-"""One contract every grounder passes: robomap, point, oracle, and the README's toy grounder."""
+"""One contract every grounder passes: robomap, robomap-image, point, composed, oracle, and the README's toy grounder."""
 
 from __future__ import annotations
 
@@ -42,7 +42,7 @@ def _make(name: str, world, env) -> Grounder:
     return make_grounder(name)
 
 
-@pytest.mark.parametrize("name", ["robomap", "point", "composed", "oracle", "ahead"])
+@pytest.mark.parametrize("name", ["robomap", "robomap-image", "point", "composed", "oracle", "ahead"])
 def test_every_grounder_keeps_the_contract(name, scene):
     world, env, frame = scene
     g = _make(name, world, env)

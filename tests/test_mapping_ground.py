@@ -61,6 +61,12 @@ def test_lift_puts_a_floor_pixel_on_its_cell_and_object_pixels_on_their_surface(
     # the whole-image heatmap: observed floor cells and object cells are 1, the rest 0
     full = lifter.lift(np.ones(frame.shape, np.float32))
     assert ((full > 0) == (geo.floor_visible | (geo.object_hits > 0))).all()
+    # the view: every seen floor cell, and floor hidden behind the sweepers too, but nothing behind the camera
+    view = lifter.in_view()
+    assert (view >= geo.floor_visible).all() and (view & ~geo.floor_visible).sum() > 20
+    bearing = np.arctan2(*np.broadcast_arrays(y, x))
+    hfov = np.arctan2(frame.shape[1] / 2, frame.K[0, 0])
+    assert not view[np.abs(bearing) > hfov + 0.1].any()  # 0.1 rad: cells straddle the edge; the camera pitches
 
 
 def test_costmap_fuses_a_ground_heatmap_where_its_cells_lie_in_the_world():
@@ -77,3 +83,22 @@ def test_costmap_fuses_a_ground_heatmap_where_its_cells_lie_in_the_world():
     x, y = cm.cell_to_world(np.array([i, j]))
     assert cm.affordance.max() == pytest.approx(0.9)
     assert 3.0 <= x <= 3.2 and 1.0 <= y <= 1.2  # world = (1, 2) + ground (x, y)
+
+
+def test_a_ground_heatmap_leaves_the_cells_outside_its_support_as_the_map_knew_them():
+    from mapnav.grounding import GroundHeatmap
+    from mapnav.mapping.costmap import CostMap
+
+    G = ground_frame(np.array([[0.0, 0.0, 1.0, 1.0], [-1.0, 0.0, 0.0, 2.0], [0.0, -1.0, 0.0, 0.9],
+                               [0.0, 0.0, 0.0, 1.0]]))  # camera at (1, 2) looking along +x
+    cm = CostMap((-5.0, -5.0), (15.0, 15.0))
+    before = np.full((20, 20), 0.8, np.float32)
+    cm.fuse_ground(GroundHeatmap(values=before, cell_size=0.2, x_min=0.0, y_min=-2.0, T_world_ground=G))
+    support = np.zeros((20, 20), bool)
+    support[:, 10:] = True  # an opinion on the left half only (y >= 0)
+    cm.fuse_ground(GroundHeatmap(values=np.zeros((20, 20), np.float32), cell_size=0.2, x_min=0.0, y_min=-2.0,
+                                 T_world_ground=G, support=support))
+    left = cm.affordance[cm.world_to_cell(np.array([2.0, 3.0]))[0], cm.world_to_cell(np.array([2.0, 3.0]))[1]]
+    right = cm.affordance[cm.world_to_cell(np.array([2.0, 1.0]))[0], cm.world_to_cell(np.array([2.0, 1.0]))[1]]
+    assert right == pytest.approx(float(cm.affordance.max())) and right > 0.6  # untouched by the second view
+    assert left == pytest.approx(0.5 * right, rel=0.05)  # averaged with the second view's 0 at the same weight

@@ -80,3 +80,39 @@ def test_mirrored_samples_swap_left_and_right_and_keep_the_grid_coordinates():
     # the grid is symmetric about the heading, so a mirrored cell sits at -y
     ys = GROUND_GRID.centres()[1][0]
     assert ys[4] == pytest.approx(-ys[cols - 5])
+
+
+@pytest.fixture(scope="module")
+def sweepers_frame():
+    from mapnav.sim.catalogue import load_world
+    from mapnav.sim.env import SimEnv
+
+    with SimEnv(load_world("sweepers")) as env:
+        env.reset()
+        yield env.observe()
+
+
+def test_the_default_grounder_reasons_on_the_ground_with_the_shipped_stream(sweepers_frame):
+    """robomap ships with its relation stream (the test fails, not skips, if the weights are missing):
+    a frame with depth gets the stream's ground heatmap, whose height is the image model's confidence;
+    robomap-image and a plain image get none. The navigator's predict + predict_ground of one frame
+    run the image model once per text: the instruction and the one category it names."""
+    from mapnav.grounding import View, make_grounder
+    from mapnav.robomap.ground_stream import SHIPPED_STREAM
+
+    assert SHIPPED_STREAM.is_file() and SHIPPED_STREAM.with_suffix(".json").is_file(), "no shipped ground stream"
+    g = make_grounder("robomap")
+    assert g.stream is not None and g.offers_ground
+    calls = []
+    infer = g._infer_224
+    g._infer_224 = lambda rgb, text: calls.append(text) or infer(rgb, text)
+    text = "free space between the sweepers"
+    heat = g.predict(sweepers_frame, text)
+    ground = g.predict_ground(sweepers_frame, text)
+    assert ground is not None and ground.values.shape == GROUND_GRID.shape
+    assert float(ground.values.max()) == pytest.approx(heat.confidence, abs=1e-4)
+    assert sorted(calls) == sorted([text, "go to the sweeper"])
+    g.predict_ground(sweepers_frame, text)
+    assert len(calls) == 2  # the same frame again: answered from the cache
+    assert g.predict_ground(View(rgb=sweepers_frame.rgb), text) is None
+    assert make_grounder("robomap-image").predict_ground(sweepers_frame, text) is None

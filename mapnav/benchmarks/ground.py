@@ -31,7 +31,7 @@ from mapnav.mapping.ground import peak_in_region
 from mapnav.robomap.grounder import object_text
 
 ABSENT = "absent"
-ROBOMAP_ROWS = ("robomap", "point", "composed", "robomap-ground")  # the rows `robomap_rows` builds
+ROBOMAP_ROWS = ("robomap", "robomap-image", "point", "composed")  # the rows `robomap_rows` builds
 ORACLE_ROW = "oracle (projected)"  # the label's own image mask, lifted
 ORACLE_ROW_THRESHOLD = 0.5  # that heatmap peaks at 1 where the region is in view, 0 where none is: halfway
 GroundFn = Callable[[Any, str], np.ndarray]  # (view sample, instruction) -> float32 [rows, cols]
@@ -70,10 +70,11 @@ def projected(grounder) -> GroundFn:
     return run
 
 
-def robomap_rows(base, composed=None, stream=None) -> dict[str, tuple[GroundFn, float]]:
-    """The robomap, point, composed and robomap-ground rows over one image model (`base`, a
+def robomap_rows(base, composed=None) -> dict[str, tuple[GroundFn, float]]:
+    """The robomap, robomap-image, point and composed rows over one image model (`base`, a
     RobomapGrounder): each (view, text) heatmap is computed once and shared by the rows, which build
-    their ground heatmaps exactly as their grounders' predict_ground does (`ground_from_heatmaps`)."""
+    their ground heatmaps exactly as their grounders' predict_ground does (`ground_from_heatmaps`);
+    robomap is base's ground stream (its image heatmap lifted when it has none)."""
     from mapnav.tasks.synthesis import point_heatmap
 
     def heat(sample: ViewSample, text: str) -> np.ndarray:
@@ -81,7 +82,7 @@ def robomap_rows(base, composed=None, stream=None) -> dict[str, tuple[GroundFn, 
             sample.heatmaps[text] = np.asarray(base.predict(sample.view(), text).values, dtype=np.float32)
         return sample.heatmaps[text]
 
-    def robomap(sample, text):
+    def lifted(sample, text):
         return sample.lifter.lift(heat(sample, text))
 
     def point(sample, text):
@@ -89,13 +90,16 @@ def robomap_rows(base, composed=None, stream=None) -> dict[str, tuple[GroundFn, 
         v, u = np.unravel_index(int(np.argmax(h)), h.shape)
         return sample.lifter.lift(point_heatmap(np.array([[u + 0.5, v + 0.5]]), h.shape) * float(h.max()))
 
-    rows = {"robomap": (robomap, base.refuse_threshold), "point": (point, base.refuse_threshold)}
-    for name, g in (("composed", composed), ("robomap-ground", stream)):
-        if g is not None:
-            def run(sample, text, g=g):
-                return g.ground_from_heatmaps(sample.lifter, heat(sample, text), g.spec_for(text),
-                                              lambda cat: heat(sample, object_text(cat)))
-            rows[name] = (run, g.refuse_threshold)
+    def reasoned(g):
+        def run(sample, text):
+            return g.ground_from_heatmaps(sample.lifter, heat(sample, text), g.spec_for(text),
+                                          lambda cat: heat(sample, object_text(cat)))
+        return run
+
+    rows = {"robomap": (reasoned(base) if base.offers_ground else lifted, base.refuse_threshold),
+            "robomap-image": (lifted, base.refuse_threshold), "point": (point, base.refuse_threshold)}
+    if composed is not None:
+        rows["composed"] = (reasoned(composed), composed.refuse_threshold)
     return rows
 
 

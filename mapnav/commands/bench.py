@@ -1,7 +1,7 @@
 """`mapnav bench`: benchmarks. `mapnav bench grounding` scores RoboMAP on the held-out grounding set.
 
   mapnav bench grounding [--data DIR] [--weights FILE] [--ablation RUNS_DIR] [--json] [--max-samples N]
-                         [--wording train] [--ground robomap,point,composed,robomap-ground]
+                         [--wording train] [--ground robomap,robomap-image,point,composed]
 
 Without --data the held-out set (unseen world seeds x unseen phrasings, the settings of
 data/grounding-bench) is generated once into $MAPNAV_CACHE or ~/.cache/mapnav/bench-grounding-v1.
@@ -236,7 +236,7 @@ def grounding_cmd(
                                    "TEST-worded sentences (seconds; no images are scored)"),
     threads: int = typer.Option(2, min=1, help="torch threads for scoring (1 is faster on a crowded CPU)"),
     ground: str = typer.Option("", "--ground", help="comma list of grounders for the ground benchmark (e.g. "
-                               "robomap,point,composed,robomap-ground; the oracle row is always added); "
+                               "robomap,robomap-image,point,composed; the oracle row is always added); "
                                "'' skips it"),
 ) -> None:
     """Peak-in-region, heatmap mass and refusal accuracy per relation, ablation rows, and timing."""
@@ -309,9 +309,8 @@ def grounding_cmd(
         fns = {}
         if set(names) <= set(ROBOMAP_ROWS):  # one image model, each heatmap computed once for every row
             base = make_grounder("robomap", **kw)
-            extra = {n: make_grounder(n, **kw, text_encoder=base.text) for n in ("composed", "robomap-ground")
-                     if n in names}
-            rows = robomap_rows(base, extra.get("composed"), extra.get("robomap-ground"))
+            composed = make_grounder("composed", **kw, text_encoder=base.text) if "composed" in names else None
+            rows = robomap_rows(base, composed)
             fns = {n: rows[n] for n in names}
         else:
             for name in names:

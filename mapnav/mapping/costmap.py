@@ -305,7 +305,7 @@ class CostMap:
         """Fold a grounder's own ground heatmap (a `GroundHeatmap`: a grid in the view's ground frame) into
         the affordance layer: every map cell whose centre falls in the grid takes that grid cell's value,
         weighted by its range from the camera as a frame's splat is (cells the camera cannot see count too:
-        the grounder has reasoned about them)."""
+        the grounder has reasoned about them), except the cells outside the heatmap's `support`."""
         vals = np.asarray(ground.values, dtype=np.float32)
         rows, cols = vals.shape
         cs = float(ground.cell_size)
@@ -325,6 +325,8 @@ class CostMap:
         gi = np.floor((g[:, 0] - ground.x_min) / cs).astype(np.intp)
         gj = np.floor((g[:, 1] - ground.y_min) / cs).astype(np.intp)
         inside = (gi >= 0) & (gi < rows) & (gj >= 0) & (gj < cols)
+        if ground.support is not None:  # cells outside the grounder's support keep what the map knew
+            inside[inside] = np.asarray(ground.support, dtype=bool)[gi[inside], gj[inside]]
         heat = np.zeros(len(g), dtype=np.float32)
         heat[inside] = vals[gi[inside], gj[inside]]
         r = np.hypot(g[:, 0], g[:, 1])

@@ -120,7 +120,8 @@ class Lifted:
 
 
 def _pixel_lookup(view: ViewGeometry, grid: GroundGrid, T_world_ground: np.ndarray):
-    """(u int [M], v int [M], visible bool [M]) for the grid's floor-cell centres (M = rows * cols)."""
+    """(u int [M], v int [M], visible bool [M], in_image bool [M]) for the grid's floor-cell centres
+    (M = rows * cols): in_image when the centre projects into the image, visible when also not occluded."""
     x, y = grid.centres()
     gx, gy = np.broadcast_arrays(x, y)
     xy_w = ground_to_world(np.stack([gx.ravel(), gy.ravel()], axis=1), T_world_ground)
@@ -137,7 +138,7 @@ def _pixel_lookup(view: ViewGeometry, grid: GroundGrid, T_world_ground: np.ndarr
     uc, vc = np.clip(u, 0, w - 1), np.clip(v, 0, h - 1)
     d = view.depth[vc, uc].astype(np.float64)
     visible = ok & (d >= z * 0.98 - grid.cell_size)  # the pixel sees this floor point or something beyond it
-    return uc, vc, visible
+    return uc, vc, visible, ok
 
 
 def _object_pixels(view: ViewGeometry, stride: int):
@@ -159,7 +160,7 @@ class Lifter:
     def __init__(self, view: ViewGeometry, grid: GroundGrid = GROUND_GRID, stride: int = 2) -> None:
         self.view, self.grid = view, grid
         self.T_world_ground = ground_frame(view.T_world_cam)
-        self._u, self._v, self._visible = _pixel_lookup(view, grid, self.T_world_ground)
+        self._u, self._v, self._visible, self._in_image = _pixel_lookup(view, grid, self.T_world_ground)
         ov, ou, oxy = _object_pixels(view, stride)
         i, j, inside = grid.cell_of(world_to_ground(oxy, self.T_world_ground))
         self._ov, self._ou = ov[inside], ou[inside]
@@ -168,6 +169,11 @@ class Lifter:
     def geometry(self) -> Lifted:
         hits = np.bincount(self._flat, minlength=self.grid.rows * self.grid.cols).astype(np.float32)
         return Lifted(self._visible.reshape(self.grid.shape), hits.reshape(self.grid.shape), self.T_world_ground)
+
+    def in_view(self) -> np.ndarray:
+        """bool [rows, cols]: the cells whose floor centre lies in the camera's view, seen or hidden
+        behind something (what a grounder of this view can reason about)."""
+        return self._in_image.reshape(self.grid.shape)
 
     def lift(self, values: np.ndarray) -> np.ndarray:
         """values float [H, W] (the view's resolution) -> float32 [rows, cols]: floor cells by lookup,

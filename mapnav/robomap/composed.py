@@ -23,8 +23,7 @@ import math
 import numpy as np
 
 from mapnav.grounding import register_grounder
-from mapnav.robomap.grounder import RobomapGrounder, object_text
-from mapnav.tasks.phrasings import understood_spec
+from mapnav.robomap.grounder import RobomapGrounder
 
 OBJECT_MIN_HEAT = 0.2  # an object blob's cells are >= max(this, half the heatmap's peak)
 
@@ -127,23 +126,14 @@ class ComposedGrounder(RobomapGrounder):
 
     name = "composed"
 
-    def spec_for(self, instruction: str):
-        return understood_spec(self, instruction)
+    def __init__(self, weights=None, threads: int = 2, text_encoder=None, text_side=None,
+                 conditioning: bool = True) -> None:
+        super().__init__(weights=weights, threads=threads, text_encoder=text_encoder, text_side=text_side,
+                         conditioning=conditioning, ground_stream=False)
+
+    @property
+    def offers_ground(self) -> bool:
+        return True
 
     def ground_from_heatmaps(self, lifter, instruction_heat: np.ndarray, spec, object_heat) -> np.ndarray:
         return compose_ground(lifter, instruction_heat, spec, object_heat)
-
-    def predict_ground(self, view, instruction: str):
-        from mapnav.grounding import GroundHeatmap, as_view
-        from mapnav.mapping.ground import GROUND_GRID, Lifter, ViewGeometry
-
-        view = as_view(view)
-        if view.depth is None:  # a plain image: the navigator projects predict()
-            return None
-        lifter = Lifter(ViewGeometry(np.asarray(view.depth, np.float32), np.asarray(view.K, np.float64),
-                                     np.asarray(view.T_world_cam, np.float64)))
-        heat = self.predict(view, instruction).values
-        values = self.ground_from_heatmaps(lifter, heat, self.spec_for(instruction),
-                                           lambda cat: self.predict(view, object_text(cat)).values)
-        return GroundHeatmap(values=values, cell_size=GROUND_GRID.cell_size, x_min=GROUND_GRID.x_min,
-                             y_min=GROUND_GRID.y_min, T_world_ground=lifter.T_world_ground)

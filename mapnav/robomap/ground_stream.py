@@ -23,16 +23,14 @@ peak), so the refusal threshold calibrated for the image model keeps its meaning
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass
+from typing import Callable
 from pathlib import Path
 
 import numpy as np
 import torch
 from torch import nn
 
-from mapnav.grounding import GroundHeatmap, as_view, register_grounder
 from mapnav.mapping.ground import GROUND_GRID, GroundGrid, Lifter
-from mapnav.robomap.grounder import RobomapGrounder, object_text
-from mapnav.tasks.phrasings import understood_spec
 from mapnav.tasks.spec import RELATIONS
 
 STREAM_RELATIONS = tuple(RELATIONS) + ("unknown",)  # conditioning classes
@@ -184,49 +182,23 @@ def load_stream(path) -> tuple[RelationStream, dict]:
     return stream, doc
 
 
-@register_grounder("robomap-ground")
-class RobomapGroundGrounder(RobomapGrounder):
-    """RoboMAP with the ground-plane relation stream: `predict_ground` for views with depth (a plain
-    image gets None, and the navigator projects the image heatmap, as for robomap)."""
+def stream_ground(stream: RelationStream, lifter: Lifter, instruction_heat: np.ndarray, spec,
+                  object_heat: Callable[[str], np.ndarray]) -> np.ndarray:
+    """float32 [rows, cols]: the stream's ground heatmap for one view, from its image heatmaps of the
+    instruction and of the spec's named objects (object_heat(category) -> that image heatmap); spec None
+    (words nobody read) conditions on "unknown" with no named objects."""
+    from mapnav.tasks.spec import ROOM, category_of
 
-    name = "robomap-ground"
-
-    def __init__(self, weights=None, stream_weights=None, threads: int = 2, text_encoder=None) -> None:
-        super().__init__(weights=weights, threads=threads, text_encoder=text_encoder)
-        self.stream, self.stream_doc = load_stream(Path(stream_weights) if stream_weights else SHIPPED_STREAM)
-
-    def spec_for(self, instruction: str):
-        return understood_spec(self, instruction)
-
-    def ground_from_heatmaps(self, lifter: Lifter, instruction_heat: np.ndarray, spec, object_heat) -> np.ndarray:
-        """float32 [rows, cols]: the stream's ground heatmap from the view's image heatmaps
-        (object_heat(category) -> the image heatmap of that object)."""
-        from mapnav.tasks.spec import ROOM, category_of
-
-        cats = [] if spec is None else [c for c in (category_of(n) for n in spec.objects if n != ROOM) if c]
-        x = stream_inputs(lifter, instruction_heat, [object_heat(c) for c in cats[:2]])
-        rel = relation_index(None if spec is None else spec.relation)
-        dist = float(spec.distance or 0.0) if spec is not None else 0.0
-        with torch.inference_mode():
-            logits = self.stream(torch.from_numpy(x)[None], torch.tensor([rel]), torch.tensor([dist]))
-            values = ground_values(logits, torch.tensor([float(instruction_heat.max())]))[0]
-        return values.numpy().astype(np.float32)
-
-    def predict_ground(self, view, instruction: str) -> GroundHeatmap | None:
-        view = as_view(view)
-        if view.depth is None:
-            return None
-        from mapnav.mapping.ground import ViewGeometry
-
-        lifter = Lifter(ViewGeometry(np.asarray(view.depth, np.float32), np.asarray(view.K, np.float64),
-                                     np.asarray(view.T_world_cam, np.float64)))
-        values = self.ground_from_heatmaps(lifter, self.predict(view, instruction).values, self.spec_for(instruction),
-                                           lambda cat: self.predict(view, object_text(cat)).values)
-        g = lifter.grid
-        return GroundHeatmap(values=values, cell_size=g.cell_size, x_min=g.x_min, y_min=g.y_min,
-                             T_world_ground=lifter.T_world_ground)
+    cats = [] if spec is None else [c for c in (category_of(n) for n in spec.objects if n != ROOM) if c]
+    x = stream_inputs(lifter, instruction_heat, [object_heat(c) for c in cats[:2]])
+    rel = relation_index(None if spec is None else spec.relation)
+    dist = float(spec.distance or 0.0) if spec is not None else 0.0
+    with torch.inference_mode():
+        logits = stream(torch.from_numpy(x)[None], torch.tensor([rel]), torch.tensor([dist]))
+        values = ground_values(logits, torch.tensor([float(instruction_heat.max())]))[0]
+    return values.numpy().astype(np.float32)
 
 
-__all__ = ["IN_CHANNELS", "VIEW_CHANNELS", "RelationStream", "RobomapGroundGrounder", "STREAM_RELATIONS", "StreamConfig", "coordinate_channels",
-           "ground_values", "load_stream", "region_loss", "relation_index", "save_stream",
+__all__ = ["IN_CHANNELS", "VIEW_CHANNELS", "RelationStream", "STREAM_RELATIONS", "StreamConfig", "coordinate_channels",
+           "ground_values", "load_stream", "region_loss", "relation_index", "save_stream", "stream_ground",
            "stream_inputs"]

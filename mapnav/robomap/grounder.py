@@ -1,25 +1,40 @@
 """The user-facing RoboMAP grounders: numpy uint8 image + instruction in, `Heatmap` out (SamPredictor style).
 
-`robomap`: the learned model (`view.rgb` only; depth and camera pose are not inputs). Any image size is resized to 224 x 224 for the model and the heatmap is
-resized back to the input's H x W. Text embeddings are cached per instruction; inference runs under
+`robomap`: the learned model. `predict` reads `view.rgb` only: any image size is resized to 224 x 224
+for the model and the heatmap is resized back to the input's H x W. For a view with depth, K and camera
+pose, `predict_ground` adds the ground-plane relation stream (`mapnav.robomap.ground_stream`): the
+image heatmaps of the instruction and of the objects it names, lifted onto the robot-frame ground grid,
+turned into the goal region there; a plain image has none, and the navigator projects the image heatmap.
+Text embeddings are cached per instruction and image heatmaps per (image, text), so the navigator's
+`predict` and `predict_ground` of one frame run the image model once per text; inference runs under
 torch.inference_mode on 2 threads.
+`robomap-image`: the same model without the stream (the navigator projects its image heatmap).
 `point`: the same model collapsed to its argmax, a single small Gaussian (sigma = POINT_SIGMA at 224 px)
 at the peak scaled to the peak's value: the paper's points baseline, with the same confidence.
 """
 
 from __future__ import annotations
 
+import hashlib
+from collections import OrderedDict
 from pathlib import Path
 from typing import Sequence
 
 import numpy as np
 
 from mapnav.errors import MapnavError
-from mapnav.grounding import Grounder, Heatmap, Understanding, View, as_view, register_grounder, validate_instruction
+from mapnav.grounding import (Grounder, GroundHeatmap, Heatmap, Understanding, View, as_view, register_grounder,
+                              validate_instruction)
 from mapnav.sim.categories import CATEGORIES
+from mapnav.tasks.phrasings import understood_spec
 
 SHIPPED_WEIGHTS = Path(__file__).parent / "weights" / "robomap-sim-small.safetensors"
 MODEL_SIZE = 224
+HEATMAP_CACHE = 8  # image heatmaps kept per grounder: one frame's instruction and named objects
+# The instruction's image heatmap, lifted and scaled below the stream's peak, stays in the ground
+# heatmap: the stream's answer comes first, and the other places the image model sees remain as
+# fallback goals (the stream's spatial softmax keeps one mode where two cones could be meant).
+IMAGE_FALLBACK_SHARE = 0.9
 OBJECT_TEMPLATE = "go to the {noun}"  # a TRAIN template: what the image model is asked to find an object by
 
 
@@ -40,7 +55,10 @@ class RobomapGrounder(Grounder):
     name = "robomap"
 
     def __init__(self, weights: Path | str | None = None, threads: int = 2, text_encoder=None,
-                 text_side: Path | str | None = None, conditioning: bool = True) -> None:
+                 text_side: Path | str | None = None, conditioning: bool = True,
+                 stream_weights: Path | str | None = None, ground_stream: bool = True) -> None:
+        """stream_weights: the ground stream's checkpoint (None: the shipped one, if shipped);
+        ground_stream False: the image model alone."""
         import torch
 
         from mapnav.robomap.model import load_model
@@ -58,6 +76,16 @@ class RobomapGrounder(Grounder):
         self.understanding = TextUnderstanding(text_side, words=WordPieces(self.text.model_dir))  # same MiniLM files
         # Set when the text side was calibrated with these image weights (see `conditioning_for`).
         self.conditioning = conditioning_for(self.understanding.doc, weights) if conditioning else None
+        self._heat: OrderedDict[tuple, np.ndarray] = OrderedDict()
+        self.stream, self.stream_doc = self._load_stream(stream_weights) if ground_stream else (None, None)
+
+    @staticmethod
+    def _load_stream(path):
+        from mapnav.robomap.ground_stream import SHIPPED_STREAM, load_stream
+
+        if path is None and not SHIPPED_STREAM.is_file():
+            return None, None
+        return load_stream(Path(path) if path is not None else SHIPPED_STREAM)
 
     def understand(self, instruction: str) -> Understanding:
         """What the learned text side reads in the instruction (relation, referents, confidence)."""
@@ -97,12 +125,26 @@ class RobomapGrounder(Grounder):
         return self._emb[instruction]
 
     def heatmap_224(self, rgb: np.ndarray, instruction: str) -> np.ndarray:
-        """float32 [224, 224] in [0, 1] for an image already (or to be) resized to the model's size."""
+        """float32 [224, 224] in [0, 1] (read-only) for an image already (or to be) resized to the model's
+        size; the last HEATMAP_CACHE (image, text) pairs are answered from the cache."""
+        rgb = _check_rgb(rgb)
+        text = validate_instruction(instruction)
+        key = (rgb.shape, hashlib.blake2b(np.ascontiguousarray(rgb).data, digest_size=16).digest(), text)
+        heat = self._heat.get(key)
+        if heat is None:
+            heat = self._infer_224(rgb, text)
+            heat.flags.writeable = False
+            self._heat[key] = heat
+            if len(self._heat) > HEATMAP_CACHE:
+                self._heat.popitem(last=False)
+        else:
+            self._heat.move_to_end(key)
+        return heat
+
+    def _infer_224(self, rgb: np.ndarray, text: str) -> np.ndarray:
         import cv2
         import torch
 
-        rgb = _check_rgb(rgb)
-        text = validate_instruction(instruction)
         if rgb.shape[:2] != (MODEL_SIZE, MODEL_SIZE):
             rgb = cv2.resize(rgb, (MODEL_SIZE, MODEL_SIZE), interpolation=cv2.INTER_AREA)
         m = self.model
@@ -117,6 +159,52 @@ class RobomapGrounder(Grounder):
         rgb = _check_rgb(as_view(view).rgb)
         heat = self.heatmap_224(rgb, instruction)
         return Heatmap(_resize_back(heat, rgb.shape[:2]))
+
+    def spec_for(self, instruction: str):
+        """The goal spec the ground side reasons about: what the text side understood (else the
+        templates' parser), None when neither reads the words."""
+        return understood_spec(self, instruction)
+
+    @property
+    def offers_ground(self) -> bool:
+        return self.stream is not None
+
+    def ground_from_heatmaps(self, lifter, instruction_heat: np.ndarray, spec, object_heat) -> np.ndarray:
+        """float32 [rows, cols]: the ground heatmap of one view from its image heatmaps (instruction_heat
+        at the view's size; object_heat(category) -> that object's): the relation stream's, over the lifted
+        instruction heatmap at IMAGE_FALLBACK_SHARE."""
+        from mapnav.robomap.ground_stream import stream_ground
+
+        reasoned = stream_ground(self.stream, lifter, instruction_heat, spec, object_heat)
+        return np.maximum(reasoned, IMAGE_FALLBACK_SHARE * lifter.lift(instruction_heat))
+
+    def predict_ground(self, view, instruction: str) -> GroundHeatmap | None:
+        """The goal region on the view's ground grid (robot frame), with an opinion on the floor in the
+        camera's view (seen or hidden); None for a plain image (no depth)."""
+        view = as_view(view)
+        if view.depth is None or not self.offers_ground:
+            return None
+        from mapnav.mapping.ground import Lifter, ViewGeometry
+
+        lifter = Lifter(ViewGeometry(np.asarray(view.depth, np.float32), np.asarray(view.K, np.float64),
+                                     np.asarray(view.T_world_cam, np.float64)))
+        values = self.ground_from_heatmaps(lifter, self.predict(view, instruction).values, self.spec_for(instruction),
+                                           lambda cat: self.predict(view, object_text(cat)).values)
+        g = lifter.grid
+        return GroundHeatmap(values=values, cell_size=g.cell_size, x_min=g.x_min, y_min=g.y_min,
+                             T_world_ground=lifter.T_world_ground, support=lifter.in_view())
+
+
+@register_grounder("robomap-image")
+class RobomapImageGrounder(RobomapGrounder):
+    """The learned image model without the ground stream: the navigator projects its image heatmap."""
+
+    name = "robomap-image"
+
+    def __init__(self, weights: Path | str | None = None, threads: int = 2, text_encoder=None,
+                 text_side: Path | str | None = None, conditioning: bool = True) -> None:
+        super().__init__(weights=weights, threads=threads, text_encoder=text_encoder, text_side=text_side,
+                         conditioning=conditioning, ground_stream=False)
 
 
 def _resize_back(heat: np.ndarray, hw: tuple[int, int]) -> np.ndarray:

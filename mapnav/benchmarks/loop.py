@@ -2,7 +2,8 @@
 
 Why ratios: the machines are shared and noisy, so every target compares two things timed side by side
 in the same run (stages alternate round by round, so a busy machine slows all of them alike):
-- grounding (grounder.predict, batch 1, 2 threads) <= 1.0x the camera render (env.observe, 224 x 224);
+- grounding (grounder.predict + predict_ground: the image model and, for robomap, its ground stream;
+  batch 1, 2 threads) <= 1.0x the camera render (env.observe, 224 x 224);
 - the AHD decoder <= 20 % of the whole model forward (timed side by side; the decoder should be light next
   to the backbone), reported beside AHD / bilinear on the same backbone features;
 - the whole decision (render -> ground -> costmap update -> candidates -> reachability -> plan) <= 2.0x render;
@@ -101,6 +102,13 @@ def _median(xs: list[float]) -> float | None:
     return float(statistics.median(xs)) if xs else None
 
 
+def update_map(costmap, frame, heat: np.ndarray, ground) -> None:
+    """The navigator's map update for one frame: the image heatmap projected, or the ground heatmap fused."""
+    costmap.update(frame, heat if ground is None else None)
+    if ground is not None:
+        costmap.fuse_ground(ground)
+
+
 def _timed(fn: Callable[[], Any]) -> tuple[Any, float]:
     t = time.perf_counter()
     out = fn()
@@ -170,8 +178,12 @@ def bench_world(case, grounder, trained: bool, frames: int, planner_names: list[
         for rnd in range(frames + 1):  # round 0 warms up (text embedding, first allocations)
             frame, t_render = _timed(env.observe)
             current["frame"] = frame
-            heat, t_ground = _timed(lambda: grounder.predict(frame, case.instruction))
+            # what the navigator runs per frame: the image heatmap, and the grounder's own ground heatmap
+            # (the learned model's relation stream) when it offers one
+            (heat, ground), t_ground = _timed(lambda: (grounder.predict(frame, case.instruction),
+                                                       grounder.predict_ground(frame, case.instruction)))
             map_heat = heat.values if trained else oracle.predict(frame, case.instruction).values
+            ground = ground if trained else None
             (xy, _), t_proj = _timed(lambda: project_heatmap(map_heat, frame))
             if rnd >= 1 and rnd <= projection_loop_rounds:
                 (xy_loop, _), t_loop = _timed(lambda: project_heatmap_loop(map_heat, frame))
@@ -181,7 +193,7 @@ def bench_world(case, grounder, trained: bool, frames: int, planner_names: list[
                 if len(xy):
                     loop_diff = max(loop_diff, float(np.abs(xy_loop - xy).max()))
                 n_points = len(xy)
-            _, t_update = _timed(lambda: nav.costmap.update(frame, map_heat))
+            _, t_update = _timed(lambda: update_map(nav.costmap, frame, map_heat, ground))
             cands, t_cands = _timed(nav.candidates)
             t_reach = t_plan = t_grid = 0.0
             if cands:

@@ -116,3 +116,20 @@ def test_the_default_grounder_reasons_on_the_ground_with_the_shipped_stream(swee
     assert len(calls) == 2  # the same frame again: answered from the cache
     assert g.predict_ground(View(rgb=sweepers_frame.rgb), text) is None
     assert make_grounder("robomap-image").predict_ground(sweepers_frame, text) is None
+
+
+def test_stream_data_drops_samples_whose_region_has_no_cell_on_the_grid(tmp_path):
+    """A goal beyond the grid gives the region loss no target (0 / 0): such a sample is not trained on."""
+    from mapnav.robomap.ground_train import StreamData
+
+    rows, cols = GROUND_GRID.shape
+    bits = np.zeros((3, rows * cols // 8), np.uint8)
+    bits[0, 5] = 1
+    bits[2, 9] = 128
+    np.savez(tmp_path / "f.npz", grids=np.zeros((3, 3, rows, cols), np.uint8),
+             geometry=np.zeros((1, 2, rows, cols), np.uint8), relation=np.array([0, 1, 2]),
+             distance=np.zeros(3, np.float32), confidence=np.ones(3, np.float32), frame=np.zeros(3, np.int64),
+             ground_bits=bits)
+    d = StreamData(tmp_path / "f.npz")
+    assert len(d) == 2 and d.relation.tolist() == [0, 2]
+    assert bool(d.regions(np.arange(2)).flatten(1).any(1).all())

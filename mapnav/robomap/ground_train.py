@@ -166,13 +166,16 @@ class StreamData:
         from mapnav.robomap.ground_stream import coordinate_channels
 
         with np.load(path, allow_pickle=False) as z:
-            self.grids = torch.from_numpy(z["grids"])  # uint8 [N, 3, R, C]
+            bits = z["ground_bits"]
+            # a region with no cell on the grid (its goal beyond the grid's reach) gives the loss no target
+            keep = np.flatnonzero(bits.reshape(len(bits), -1).any(axis=1))
+            self.grids = torch.from_numpy(z["grids"][keep])  # uint8 [N, 3, R, C]
             self.geometry = torch.from_numpy(z["geometry"])  # uint8 [F, 2, R, C]
-            self.relation = torch.from_numpy(z["relation"])
-            self.distance = torch.from_numpy(z["distance"])
-            self.confidence = torch.from_numpy(z["confidence"])
-            self.frame = torch.from_numpy(z["frame"])
-            self.bits = z["ground_bits"]
+            self.relation = torch.from_numpy(z["relation"][keep])
+            self.distance = torch.from_numpy(z["distance"][keep])
+            self.confidence = torch.from_numpy(z["confidence"][keep])
+            self.frame = torch.from_numpy(z["frame"][keep])
+            self.bits = bits[keep]
         self.coords = torch.from_numpy(coordinate_channels())  # [4, R, C]
 
     def __len__(self) -> int:
@@ -292,9 +295,16 @@ def train_stream(cfg: StreamTrainConfig, progress: bool = True) -> dict:
         loss.backward()
         torch.nn.utils.clip_grad_norm_(stream.parameters(), 1.0)
         opt.step()
+        if not math.isfinite(float(loss)):
+            raise MapnavError(f"ground-stream training diverged at step {step + 1} (loss {float(loss)}); "
+                              f"the best checkpoint so far is in {out}")
+        if progress and (step + 1) % 25 == 0 and (step + 1) % cfg.val_every:
+            el = time.time() - t0
+            print(f"step {step + 1}/{cfg.steps} loss {float(loss):.3f} {el:.0f} s, "
+                  f"ETA {el / (step + 1) * (cfg.steps - step - 1):.0f} s", flush=True)
         if (step + 1) % cfg.val_every == 0 or step + 1 == cfg.steps:
             m = evaluate_stream(stream, val, bf16=cfg.bf16)
-            history.append({"step": step + 1, "loss": float(loss), **m})
+            history.append({"step": step + 1, "loss": float(loss.detach()), **m})
             if best is None or m["peak_in_region"] > best[1]["peak_in_region"]:
                 best = (step + 1, m)
                 save_stream(stream, out / "final.safetensors", {"step": step + 1, "val": m})

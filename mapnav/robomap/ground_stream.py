@@ -158,21 +158,20 @@ def save_stream(stream: RelationStream, path, meta: dict) -> None:
 
 
 def load_stream(path) -> tuple[RelationStream, dict]:
-    import json
-
+    """The stream and its JSON doc from fp16 safetensors + sidecar; a shipped file must match its pin."""
     from mapnav.errors import MapnavError
-    from mapnav.robomap.model import read_safetensors
+    from mapnav.fileio import read_json_config
+    from mapnav.robomap.model import is_shipped, read_safetensors, verify_pinned
 
     path = Path(path)
     side = path.with_suffix(".json")
     if not path.is_file() or not side.is_file():
         raise MapnavError(f"ground-stream weights not found at {path} (with {side.name} beside it)")
-    doc = json.loads(side.read_text())
-    if doc.get("format") != STREAM_FORMAT:
-        raise MapnavError(f"{side} is not a {STREAM_FORMAT} checkpoint")
+    doc = read_json_config(side, STREAM_FORMAT, f"{STREAM_FORMAT} checkpoint")
     cfg = doc["config"]
     stream = RelationStream(StreamConfig(width=int(cfg["width"]), blocks=int(cfg["blocks"]),
                                          dilations=tuple(int(d) for d in cfg["dilations"])))
+    verify_pinned(path, required=is_shipped(path))
     state = read_safetensors(path)
     try:
         stream.load_state_dict({k: v.float() for k, v in state.items()})

@@ -66,6 +66,9 @@ def test_wheel_holds_every_module_and_data_file_of_the_tree(wheel: Path):
     # What the issue named, spelled out: the commands, the model and its card, every world and config.
     for must in ("mapnav/commands/goto.py", "mapnav/robomap/weights/robomap-sim-small.safetensors",
                  "mapnav/robomap/weights/robomap-sim-small.json", "mapnav/robomap/weights/pins.json",
+                 "mapnav/robomap/weights/robomap-text.safetensors",
+                 "mapnav/robomap/weights/robomap-ground-stream.safetensors",
+                 "mapnav/robomap/weights/robomap-ground-stream.json",
                  "mapnav/robomap/weights/MODEL_CARD.md", "mapnav/data/worlds/indoor/sweepers.yaml",
                  "mapnav/data/configs/eval/smoke.yaml", "mapnav/data/configs/train/sim-small.yaml"):
         assert must in shipped, must

@@ -14,7 +14,6 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
-import pytest
 
 from mapnav.robomap.grounder import SHIPPED_WEIGHTS
 
@@ -22,9 +21,6 @@ FRAMES = 30
 MIN_PEAK_IN_REGION = 0.26  # shipped model: 0.333 (robomap-sim-small, sim-small-tokens2, 10k steps), less 2 frames
 SEED_OFFSET = 2000
 
-pytestmark = pytest.mark.skipif(
-    not SHIPPED_WEIGHTS.is_file(),
-    reason=f"shipped weights {SHIPPED_WEIGHTS} do not exist yet (the lead ships them with mapnav train)")
 
 
 def regression_set(out_dir: Path, frames: int = FRAMES) -> Path:
@@ -55,6 +51,7 @@ def test_shipped_model_keeps_peak_in_region(tmp_path):
     from mapnav.robomap.benchmark import evaluate_grounding
     from mapnav.robomap.grounder import RobomapGrounder
 
+    assert SHIPPED_WEIGHTS.is_file(), f"the shipped model is missing: {SHIPPED_WEIGHTS}"
     m = evaluate_grounding(RobomapGrounder(), regression_set(tmp_path))
     assert m["overall"]["n"] == FRAMES and m["absent"]["n"] == 0
     hits = {rel: round(r["peak_in_region"], 2) for rel, r in m["per_relation"].items()}

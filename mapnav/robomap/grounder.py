@@ -31,10 +31,6 @@ from mapnav.tasks.phrasings import understood_spec
 SHIPPED_WEIGHTS = Path(__file__).parent / "weights" / "robomap-sim-small.safetensors"
 MODEL_SIZE = 224
 HEATMAP_CACHE = 8  # image heatmaps kept per grounder: one frame's instruction and named objects
-# The instruction's image heatmap, lifted and scaled below the stream's peak, stays in the ground
-# heatmap: the stream's answer comes first, and the other places the image model sees remain as
-# fallback goals (the stream's spatial softmax keeps one mode where two cones could be meant).
-IMAGE_FALLBACK_SHARE = 0.9
 OBJECT_TEMPLATE = "go to the {noun}"  # a TRAIN template: what the image model is asked to find an object by
 
 
@@ -171,12 +167,10 @@ class RobomapGrounder(Grounder):
 
     def ground_from_heatmaps(self, lifter, instruction_heat: np.ndarray, spec, object_heat) -> np.ndarray:
         """float32 [rows, cols]: the ground heatmap of one view from its image heatmaps (instruction_heat
-        at the view's size; object_heat(category) -> that object's): the relation stream's, over the lifted
-        instruction heatmap at IMAGE_FALLBACK_SHARE."""
+        at the view's size; object_heat(category) -> that object's): the relation stream's."""
         from mapnav.robomap.ground_stream import stream_ground
 
-        reasoned = stream_ground(self.stream, lifter, instruction_heat, spec, object_heat)
-        return np.maximum(reasoned, IMAGE_FALLBACK_SHARE * lifter.lift(instruction_heat))
+        return stream_ground(self.stream, lifter, instruction_heat, spec, object_heat)
 
     def predict_ground(self, view, instruction: str) -> GroundHeatmap | None:
         """The goal region on the view's ground grid (robot frame), with an opinion on the floor in the

@@ -398,9 +398,7 @@ class Navigator:
         for o in self.observers:
             o.on_frame(frame, heat)
         ground = self.grounder.predict_ground(frame, self._instruction)  # None: project the image heatmap
-        self.costmap.update(frame, heat.values if ground is None else None)
-        if ground is not None:
-            self.costmap.fuse_ground(ground)
+        self.costmap.update(frame, heat.values, ground)
         self._last_ground_t = self.env.time
         if self._view_relative and self.costmap.anchored is None and heat.confidence > self._anchor_view[0]:
             # the most confident view before the goal is chosen is the one the goal will be anchored to

@@ -102,13 +102,6 @@ def _median(xs: list[float]) -> float | None:
     return float(statistics.median(xs)) if xs else None
 
 
-def update_map(costmap, frame, heat: np.ndarray, ground) -> None:
-    """The navigator's map update for one frame: the image heatmap projected, or the ground heatmap fused."""
-    costmap.update(frame, heat if ground is None else None)
-    if ground is not None:
-        costmap.fuse_ground(ground)
-
-
 def _timed(fn: Callable[[], Any]) -> tuple[Any, float]:
     t = time.perf_counter()
     out = fn()
@@ -193,7 +186,7 @@ def bench_world(case, grounder, trained: bool, frames: int, planner_names: list[
                 if len(xy):
                     loop_diff = max(loop_diff, float(np.abs(xy_loop - xy).max()))
                 n_points = len(xy)
-            _, t_update = _timed(lambda: update_map(nav.costmap, frame, map_heat, ground))
+            _, t_update = _timed(lambda: nav.costmap.update(frame, map_heat, ground))
             cands, t_cands = _timed(nav.candidates)
             t_reach = t_plan = t_grid = 0.0
             if cands:

@@ -343,15 +343,19 @@ class CostMap:
 
     # ---- updates -------------------------------------------------------------------------------
 
-    def update(self, frame: Frame, heatmap: np.ndarray | None = None) -> tuple[slice, slice]:
+    def update(self, frame: Frame, heatmap: np.ndarray | None = None, ground=None) -> tuple[slice, slice]:
         """Fold one frame in: obstacle marking/clearing, re-inflation, and (if given) its heatmap.
 
         heatmap: float [h, w] in [0, 1] (or a `Heatmap`), any resolution (resized to the frame).
+        ground: the grounder's own `GroundHeatmap` of the frame; when given it is fused (`fuse_ground`)
+        instead of projecting `heatmap`.
         Returns the touched window (rows, cols) of the obstacle layer.
         """
         window = self._update_obstacles(frame)
         self._reinflate(window)
-        if heatmap is not None:
+        if ground is not None:
+            self.fuse_ground(ground)
+        elif heatmap is not None:
             self._update_affordance(frame, heatmap)
         self.frames += 1
         return window

@@ -96,7 +96,7 @@ def test_the_default_grounder_reasons_on_the_ground_with_the_shipped_stream(swee
     """robomap ships with its relation stream (the test fails, not skips, if the weights are missing):
     a frame with depth gets the stream's ground heatmap, whose height is the image model's confidence;
     robomap-image and a plain image get none. The navigator's predict + predict_ground of one frame
-    run the image model once per text: the instruction and the one category it names."""
+    run the image model once, on a batch of the instruction and the one category it names."""
     from mapnav.grounding import View, make_grounder
     from mapnav.robomap.ground_stream import SHIPPED_STREAM
 
@@ -105,15 +105,15 @@ def test_the_default_grounder_reasons_on_the_ground_with_the_shipped_stream(swee
     assert g.stream is not None and g.offers_ground
     calls = []
     infer = g._infer_224
-    g._infer_224 = lambda rgb, text: calls.append(text) or infer(rgb, text)
+    g._infer_224 = lambda rgb, texts: calls.append(list(texts)) or infer(rgb, texts)
     text = "free space between the sweepers"
     heat = g.predict(sweepers_frame, text)
     ground = g.predict_ground(sweepers_frame, text)
     assert ground is not None and ground.values.shape == GROUND_GRID.shape
     assert float(ground.values.max()) == pytest.approx(heat.confidence, abs=1e-4)
-    assert sorted(calls) == sorted([text, "go to the sweeper"])
+    assert [sorted(c) for c in calls] == [sorted([text, "go to the sweeper"])]  # one batched forward
     g.predict_ground(sweepers_frame, text)
-    assert len(calls) == 2  # the same frame again: answered from the cache
+    assert len(calls) == 1  # the same frame again: answered from the cache
     assert g.predict_ground(View(rgb=sweepers_frame.rgb), text) is None
     assert make_grounder("robomap-image").predict_ground(sweepers_frame, text) is None
 

@@ -181,15 +181,22 @@ def load_stream(path) -> tuple[RelationStream, dict]:
     return stream, doc
 
 
+def stream_categories(spec) -> list[str]:
+    """The categories filling the stream's object slots A and B: the spec's named objects (not the
+    room), in order, at most two; none for spec None (words nobody read)."""
+    from mapnav.tasks.spec import ROOM, category_of
+
+    if spec is None:
+        return []
+    return [c for c in (category_of(n) for n in spec.objects if n != ROOM) if c][:2]
+
+
 def stream_ground(stream: RelationStream, lifter: Lifter, instruction_heat: np.ndarray, spec,
                   object_heat: Callable[[str], np.ndarray]) -> np.ndarray:
     """float32 [rows, cols]: the stream's ground heatmap for one view, from its image heatmaps of the
     instruction and of the spec's named objects (object_heat(category) -> that image heatmap); spec None
     (words nobody read) conditions on "unknown" with no named objects."""
-    from mapnav.tasks.spec import ROOM, category_of
-
-    cats = [] if spec is None else [c for c in (category_of(n) for n in spec.objects if n != ROOM) if c]
-    x = stream_inputs(lifter, instruction_heat, [object_heat(c) for c in cats[:2]])
+    x = stream_inputs(lifter, instruction_heat, [object_heat(c) for c in stream_categories(spec)])
     rel = relation_index(None if spec is None else spec.relation)
     dist = float(spec.distance or 0.0) if spec is not None else 0.0
     with torch.inference_mode():
@@ -199,5 +206,5 @@ def stream_ground(stream: RelationStream, lifter: Lifter, instruction_heat: np.n
 
 
 __all__ = ["IN_CHANNELS", "VIEW_CHANNELS", "RelationStream", "STREAM_RELATIONS", "StreamConfig", "coordinate_channels",
-           "ground_values", "load_stream", "region_loss", "relation_index", "save_stream", "stream_ground",
+           "ground_values", "load_stream", "region_loss", "relation_index", "save_stream", "stream_categories", "stream_ground",
            "stream_inputs"]

@@ -5,8 +5,9 @@ for the model and the heatmap is resized back to the input's H x W. For a view w
 pose, `predict_ground` adds the ground-plane relation stream (`mapnav.robomap.ground_stream`): the
 image heatmaps of the instruction and of the objects it names, lifted onto the robot-frame ground grid,
 turned into the goal region there; a plain image has none, and the navigator projects the image heatmap.
-Text embeddings are cached per instruction and image heatmaps per (image, text), so the navigator's
-`predict` and `predict_ground` of one frame run the image model once per text; inference runs under
+Text embeddings are cached per instruction and image heatmaps per (image, text); `predict` of a view
+with depth runs the instruction and the objects it names through the image model as one batch, so the
+navigator's `predict` and `predict_ground` of one frame make one forward; inference runs under
 torch.inference_mode on 2 threads.
 `robomap-image`: the same model without the stream (the navigator projects its image heatmap).
 `point`: the same model collapsed to its argmax, a single small Gaussian (sigma = POINT_SIGMA at 224 px)
@@ -123,21 +124,29 @@ class RobomapGrounder(Grounder):
     def heatmap_224(self, rgb: np.ndarray, instruction: str) -> np.ndarray:
         """float32 [224, 224] in [0, 1] (read-only) for an image already (or to be) resized to the model's
         size; the last HEATMAP_CACHE (image, text) pairs are answered from the cache."""
-        rgb = _check_rgb(rgb)
-        text = validate_instruction(instruction)
-        key = (rgb.shape, hashlib.blake2b(np.ascontiguousarray(rgb).data, digest_size=16).digest(), text)
-        heat = self._heat.get(key)
-        if heat is None:
-            heat = self._infer_224(rgb, text)
-            heat.flags.writeable = False
-            self._heat[key] = heat
-            if len(self._heat) > HEATMAP_CACHE:
-                self._heat.popitem(last=False)
-        else:
-            self._heat.move_to_end(key)
-        return heat
+        return self.heatmaps_224(rgb, [instruction])[0]
 
-    def _infer_224(self, rgb: np.ndarray, text: str) -> np.ndarray:
+    def heatmaps_224(self, rgb: np.ndarray, texts: Sequence[str]) -> list[np.ndarray]:
+        """heatmap_224 of one image for several texts: the ones not cached run through the image model
+        together, as one batch (a batch of 2 costs far less than two forwards of 1 on this CPU)."""
+        rgb = _check_rgb(rgb)
+        texts = [validate_instruction(t) for t in texts]
+        image_key = (rgb.shape, hashlib.blake2b(np.ascontiguousarray(rgb).data, digest_size=16).digest())
+        todo = [t for t in dict.fromkeys(texts) if (*image_key, t) not in self._heat]
+        if todo:
+            for text, heat in zip(todo, self._infer_224(rgb, todo)):
+                heat.flags.writeable = False
+                self._heat[(*image_key, text)] = heat
+        out = []
+        for text in texts:
+            self._heat.move_to_end((*image_key, text))
+            out.append(self._heat[(*image_key, text)])
+        while len(self._heat) > max(HEATMAP_CACHE, len(texts)):
+            self._heat.popitem(last=False)
+        return out
+
+    def _infer_224(self, rgb: np.ndarray, texts: list[str]) -> np.ndarray:
+        """float32 [len(texts), 224, 224]: one forward of the image repeated once per text."""
         import cv2
         import torch
 
@@ -149,11 +158,25 @@ class RobomapGrounder(Grounder):
             # m.normalise and m.heatmap computed in place: the same operations on the same values, without
             # the temporaries (the float copy of the image is the only new input tensor)
             x = img.float().div_(255.0).sub_(m.pixel_mean).div_(m.pixel_std)
-            return m(x, self._text_embedding(text)).sigmoid_()[0, 0].numpy()  # float32 [224, 224], a view
+            text = torch.cat([self._text_embedding(t) for t in texts])  # [B, D] or [B, 1 + T, D]
+            x = x.expand(len(texts), -1, -1, -1)  # [B, 3, 224, 224], no copy
+            return m(x, text).sigmoid_()[:, 0].numpy()  # float32 [B, 224, 224]
+
+    def ground_texts(self, view: View, instruction: str) -> list[str]:
+        """The object texts predict_ground will ask the image model about for this view and instruction
+        (none when it offers no ground heatmap for the view)."""
+        if view.depth is None or not self.offers_ground:
+            return []
+        from mapnav.robomap.ground_stream import stream_categories
+
+        return [object_text(c) for c in stream_categories(self.spec_for(instruction))]
 
     def predict(self, view: View, instruction: str) -> Heatmap:
-        rgb = _check_rgb(as_view(view).rgb)
-        heat = self.heatmap_224(rgb, instruction)
+        """The instruction's image heatmap; for a view the ground side will reason about, the named
+        objects' heatmaps are computed in the same batch (predict_ground then reads them from the cache)."""
+        view = as_view(view)
+        rgb = _check_rgb(view.rgb)
+        heat = self.heatmaps_224(rgb, [instruction, *self.ground_texts(view, instruction)])[0]
         return Heatmap(_resize_back(heat, rgb.shape[:2]))
 
     def spec_for(self, instruction: str):
@@ -182,8 +205,9 @@ class RobomapGrounder(Grounder):
 
         lifter = Lifter(ViewGeometry(np.asarray(view.depth, np.float32), np.asarray(view.K, np.float64),
                                      np.asarray(view.T_world_cam, np.float64)))
+        hw = view.rgb.shape[:2]
         values = self.ground_from_heatmaps(lifter, self.predict(view, instruction).values, self.spec_for(instruction),
-                                           lambda cat: self.predict(view, object_text(cat)).values)
+                                           lambda cat: _resize_back(self.heatmap_224(view.rgb, object_text(cat)), hw))
         g = lifter.grid
         return GroundHeatmap(values=values, cell_size=g.cell_size, x_min=g.x_min, y_min=g.y_min,
                              T_world_ground=lifter.T_world_ground, support=lifter.in_view())

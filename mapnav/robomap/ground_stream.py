@@ -39,6 +39,9 @@ VIEW_CHANNELS = 5  # instruction, object A, object B, floor seen, object hits (t
 IN_CHANNELS = VIEW_CHANNELS + 4  # x, y, cos bearing, sin bearing
 STREAM_FORMAT = "mapnav-ground-stream"
 SHIPPED_STREAM = Path(__file__).parent / "weights" / "robomap-ground-stream.safetensors"
+# Inference under bf16 autocast on channels_last inputs, the precision the shipped stream was trained
+# and chosen on val in (configs/train/ground-stream.yaml, bf16: true); 1.8x faster than fp32 here.
+INFERENCE_BF16 = True
 
 
 @dataclass(frozen=True)
@@ -178,7 +181,7 @@ def load_stream(path) -> tuple[RelationStream, dict]:
     except RuntimeError as exc:
         raise MapnavError(f"{path} does not match its ground-stream config: {str(exc).splitlines()[0]}") from None
     stream.eval()
-    return stream, doc
+    return stream.to(memory_format=torch.channels_last), doc  # the layout oneDNN's convolutions run fastest in
 
 
 def stream_categories(spec) -> list[str]:
@@ -192,15 +195,18 @@ def stream_categories(spec) -> list[str]:
 
 
 def stream_ground(stream: RelationStream, lifter: Lifter, instruction_heat: np.ndarray, spec,
-                  object_heat: Callable[[str], np.ndarray]) -> np.ndarray:
+                  object_heat: Callable[[str], np.ndarray], bf16: bool | None = None) -> np.ndarray:
     """float32 [rows, cols]: the stream's ground heatmap for one view, from its image heatmaps of the
     instruction and of the spec's named objects (object_heat(category) -> that image heatmap); spec None
-    (words nobody read) conditions on "unknown" with no named objects."""
+    (words nobody read) conditions on "unknown" with no named objects. bf16 None: INFERENCE_BF16."""
     x = stream_inputs(lifter, instruction_heat, [object_heat(c) for c in stream_categories(spec)])
     rel = relation_index(None if spec is None else spec.relation)
     dist = float(spec.distance or 0.0) if spec is not None else 0.0
+    bf16 = INFERENCE_BF16 if bf16 is None else bf16
     with torch.inference_mode():
-        logits = stream(torch.from_numpy(x)[None], torch.tensor([rel]), torch.tensor([dist]))
+        x = torch.from_numpy(x)[None].contiguous(memory_format=torch.channels_last)  # [1, C, rows, cols]
+        with torch.autocast("cpu", dtype=torch.bfloat16, enabled=bf16):
+            logits = stream(x, torch.tensor([rel]), torch.tensor([dist]))
         values = ground_values(logits, torch.tensor([float(instruction_heat.max())]))[0]
     return values.numpy().astype(np.float32)
 

@@ -319,19 +319,26 @@ class CostMap:
         if (hi <= lo).any():
             return
         win = (slice(int(lo[0]), int(hi[0])), slice(int(lo[1]), int(hi[1])))
-        ii, jj = np.mgrid[win]
-        xy_w = self.cell_to_world(np.stack([ii.ravel(), jj.ravel()], axis=1))  # [M, 2]
-        g = (xy_w - T[:2, 3]) @ T[:2, :2]  # [M, 2] ground frame
-        gi = np.floor((g[:, 0] - ground.x_min) / cs).astype(np.intp)
-        gj = np.floor((g[:, 1] - ground.y_min) / cs).astype(np.intp)
+        # Map cell centres in the ground frame, (xy_world - t) @ R, from one row and one column of
+        # offsets: dx [1, w] along the map's x (columns), dy [h, 1] along its y (rows).
+        dx = (self.origin_xy[0] + (np.arange(win[1].start, win[1].stop) + 0.5) * self.resolution - T[0, 3])[None, :]
+        dy = (self.origin_xy[1] + (np.arange(win[0].start, win[0].stop) + 0.5) * self.resolution - T[1, 3])[:, None]
+        g0 = dx * T[0, 0] + dy * T[1, 0]  # [h, w] forward
+        g1 = dx * T[0, 1] + dy * T[1, 1]  # [h, w] left
+        gi = np.floor((g0 - ground.x_min) / cs).astype(np.intp)
+        gj = np.floor((g1 - ground.y_min) / cs).astype(np.intp)
         inside = (gi >= 0) & (gi < rows) & (gj >= 0) & (gj < cols)
+        flat = gi[inside] * cols + gj[inside]  # grid cell of each inside map cell
         if ground.support is not None:  # cells outside the grounder's support keep what the map knew
-            inside[inside] = np.asarray(ground.support, dtype=bool)[gi[inside], gj[inside]]
-        heat = np.zeros(len(g), dtype=np.float32)
-        heat[inside] = vals[gi[inside], gj[inside]]
-        r = np.hypot(g[:, 0], g[:, 1])
-        weight = np.where(inside, 1.0 / (1.0 + (r / self.config.affordance_range_scale) ** 2), 0.0)
-        self.fuse_affordance(heat.reshape(ii.shape), weight.reshape(ii.shape).astype(np.float32), win)
+            keep = np.asarray(ground.support, dtype=bool).ravel()[flat]
+            inside[inside] = keep
+            flat = flat[keep]
+        heat = np.zeros(g0.shape, dtype=np.float32)
+        heat[inside] = vals.ravel()[flat]
+        weight = np.zeros(g0.shape, dtype=np.float32)
+        r = np.hypot(g0[inside], g1[inside])
+        weight[inside] = 1.0 / (1.0 + (r / self.config.affordance_range_scale) ** 2)
+        self.fuse_affordance(heat, weight, win)
 
     def reset_affordance(self) -> None:
         """Forget the affordance layer (a new instruction); the obstacle layer stays."""

@@ -7,6 +7,7 @@ raises `MapnavError`, which becomes one line on stderr and exit code 2 (no trace
 from __future__ import annotations
 
 import importlib
+import os
 import sys
 
 import typer
@@ -79,7 +80,14 @@ def _click_types(name: str) -> tuple[type, ...]:
     return tuple(t for t in (getattr(m, name, None) for m in modules) if isinstance(t, type))
 
 
+# torch's OpenMP threads sleep between parallel regions instead of spinning (libgomp reads this when
+# torch loads, so it is set before any command imports torch; a value the user set is kept): on a CPU
+# shared with other processes a spinning thread holds the core its sibling in the same forward needs.
+OMP_WAIT_POLICY = "PASSIVE"
+
+
 def main(argv: list[str] | None = None) -> None:
+    os.environ.setdefault("OMP_WAIT_POLICY", OMP_WAIT_POLICY)
     try:
         rv = app(args=argv, standalone_mode=False)
         if rv == 130:  # typer turns KeyboardInterrupt into Exit(130): say so on stderr, once

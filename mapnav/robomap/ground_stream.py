@@ -23,6 +23,7 @@ peak), so the refusal threshold calibrated for the image model keeps its meaning
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass
+from functools import lru_cache
 from typing import Callable
 from pathlib import Path
 
@@ -57,11 +58,19 @@ def relation_index(relation: str | None) -> int:
 
 def coordinate_channels(grid: GroundGrid = GROUND_GRID) -> np.ndarray:
     """float32 [4, rows, cols]: x / extent, y / extent, cos and sin of the bearing from the camera."""
+    return _coordinates(grid).copy()
+
+
+@lru_cache(maxsize=4)
+def _coordinates(grid: GroundGrid) -> np.ndarray:
+    """coordinate_channels, computed once per grid (read-only)."""
     x, y = np.broadcast_arrays(*grid.centres())
     ext_x = grid.x_min + grid.rows * grid.cell_size
     ext_y = max(abs(grid.y_min), abs(grid.y_min + grid.cols * grid.cell_size))
     b = np.arctan2(y, x)
-    return np.stack([x / ext_x, y / ext_y, np.cos(b), np.sin(b)]).astype(np.float32)
+    out = np.stack([x / ext_x, y / ext_y, np.cos(b), np.sin(b)]).astype(np.float32)
+    out.flags.writeable = False
+    return out
 
 
 def stream_inputs(lifter: Lifter, instruction_heat: np.ndarray, object_heats: list[np.ndarray]) -> np.ndarray:
@@ -72,7 +81,7 @@ def stream_inputs(lifter: Lifter, instruction_heat: np.ndarray, object_heats: li
     for k in range(2):
         lifted.append(lifter.lift(object_heats[k]) if k < len(object_heats) else np.zeros(grid.shape, np.float32))
     return np.concatenate([np.stack(lifted), geo.floor_visible[None].astype(np.float32),
-                           np.log1p(geo.object_hits)[None].astype(np.float32), coordinate_channels(grid)])
+                           np.log1p(geo.object_hits)[None].astype(np.float32), _coordinates(grid)])
 
 
 class _Block(nn.Module):

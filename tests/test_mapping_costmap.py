@@ -235,3 +235,25 @@ def test_an_anchored_layer_keeps_the_goal_in_the_anchor_views_region():
     cm.anchor(support, 0.5)
     cm.reset_affordance()
     assert cm.anchored is None and cm.view_support(0.5) is None
+
+
+def _observed_fraction(cm, frame, r_lo, r_hi, half_angle):
+    ij = np.argwhere(np.ones(cm.shape, bool))
+    d = cm.cell_to_world(ij) - frame.T_world_cam[:2, 3]
+    r, az = np.hypot(*d.T), np.abs(np.arctan2(d[:, 1], d[:, 0]))  # the camera looks along +x
+    ring = (r >= r_lo) & (r < r_hi) & (az < half_angle)
+    return float((cm.affordance_weight.reshape(-1)[ring] > 0).mean())
+
+
+def test_dense_projection_covers_far_floor_cells_and_not_the_shadow_behind_a_box():
+    """Cells look themselves up in the image: every cell of a floor pixel is observed, so coverage does not
+    thin with range where one pixel row spans many cells; a box's shadow stays unobserved."""
+    frame = make_frame(pitch_down_deg=10.0, boxes=[(3.0, 1.5, 0.0, 3.4, 2.0, 1.0)])  # off to the left
+    cm = CostMap((-1.0, -16.0), (32.0, 32.0))
+    cm.update(frame, np.full(frame.shape, 0.5, np.float32))
+    half = 0.4 * math.atan(frame.shape[1] / 2 / frame.K[0, 0])  # a wedge the box does not shadow
+    for r_lo, r_hi in ((1.0, 3.0), (6.0, 10.0), (10.0, 20.0), (20.0, 28.0)):
+        assert _observed_fraction(cm, frame, r_lo, r_hi, half) > 0.97, (r_lo, r_hi)
+    i, j = cm.world_to_cell((6.4, 3.5))  # behind the box as seen from the camera
+    assert cm.affordance_weight[i, j] == 0
+    assert np.isclose(cm.affordance[cm.affordance_weight > 0], 0.5).all()

@@ -26,8 +26,9 @@ d is the Euclidean distance between cell centres (OpenCV's exact distance transf
 Affordance fusion: an observation-weighted average per cell,
     affordance = sum_k w_k * h_k / (prior_weight + sum_k w_k),
 where frame k splats its heatmap into the grid over every cell it observed, hot or cold (h_k: floor
-cells look their centre up in the image, so far cells are covered densely and occluded ones are not
-observed; pixels on objects land on the footprint boundary they show, per-cell max), and w_k = 1 / (1 + (r / affordance_range_scale)^2)
+cells look their centre up in the image, and a cell counts as observed when that pixel sees the floor
+or something beyond the cell, so far cells are covered densely and occluded ones are not observed;
+pixels on objects land on the footprint boundary they show, per-cell max), and w_k = 1 / (1 + (r / affordance_range_scale)^2)
 weighs the observation by its range r from the camera (far pixels are smeared over many cells and
 less trustworthy). Why this and not a running max: a max lets one noisy frame put a permanent hot
 spot on the map; the average gives a frame 1/n of a cell seen n times, so "seen again and it's not
@@ -110,6 +111,18 @@ def inflation_cost(distance_m: np.ndarray, config: CostmapConfig) -> np.ndarray:
     cost = np.where(d <= inscribed + 1e-6, INSCRIBED, cost)
     cost = np.where(d <= 1e-6, LETHAL, cost)
     return cost.astype(np.uint8)
+
+
+def _floor_pixels(frame: Frame, tolerance_m: float) -> np.ndarray:
+    """bool [H, W]: pixels that see the floor: their depth reaches (within 2 % and `tolerance_m`) the depth at
+    which their own centre ray meets z = 0, or they hit nothing (the ground-plane rule)."""
+    h, w = frame.shape
+    K, r = frame.K, frame.T_world_cam[2, :3]  # r: the world-z row of the camera rotation
+    dz = ((r[0] * (np.arange(w) + 0.5 - K[0, 2]) / K[0, 0])[None, :]
+          + (r[1] * (np.arange(h) + 0.5 - K[1, 2]) / K[1, 1] + r[2])[:, None])  # [H, W], world z of z = 1 rays
+    down = dz < -1e-6
+    z_floor = np.where(down, -frame.T_world_cam[2, 3] / np.where(down, dz, -1.0), np.inf)  # [H, W] camera z
+    return ~frame.hit | (frame.depth >= z_floor * 0.98 - tolerance_m)
 
 
 class CostMap:
@@ -504,10 +517,14 @@ class CostMap:
         cam_xy = rays.origin_world[:2]
         rng = np.hypot(*(rays.xy_ground - cam_xy).T)
         seen = rays.valid & (rng <= cfg.affordance_max_range)
-        if not seen.any():
+        beyond = rays.valid & ~seen
+        if not (seen.any() or beyond.any()):
             return
-        # Window: the ground footprint of the view (clipped to the map).
-        xy_seen = rays.xy_ground[seen]
+        # Window: the ground footprint of the view out to affordance_max_range (clipped to the map): the
+        # sampled rays' ground points, and where farther rays cross that range (near the horizon one pixel
+        # row spans metres of floor, so the sampled points alone would end the footprint short of it).
+        cross = cam_xy + (rays.xy_ground[beyond] - cam_xy) * (cfg.affordance_max_range / rng[beyond])[:, None]
+        xy_seen = np.concatenate([rays.xy_ground[seen], cross])
         lo = np.maximum(self.world_to_cell(xy_seen.min(axis=0)) - 1, 0)
         hi = np.minimum(self.world_to_cell(xy_seen.max(axis=0)) + 2, self.shape)
         if (hi <= lo).any():
@@ -515,27 +532,32 @@ class CostMap:
         win = (slice(int(lo[0]), int(hi[0])), slice(int(lo[1]), int(hi[1])))
         shape = (int(hi[0] - lo[0]), int(hi[1] - lo[1]))
 
-        # Floor cells: project each cell centre (z = 0) into the image; observed if that pixel sees
-        # the floor there (not something in front of it) or nothing at all (the ground-plane rule).
+        # Floor cells: project each cell centre (z = 0) into the image. The floor-to-image map is a
+        # homography whose numerators and denominator are each a column term plus a row term, so every
+        # per-cell quantity is one broadcast sum of two 1-D arrays (cells [h, w] of the window).
         x0, y0 = self.origin_xy
-        x_col = (x0 + (np.arange(lo[1], hi[1]) + 0.5) * res).astype(np.float32)[None, :]  # [1, w]
-        y_row = (y0 + (np.arange(lo[0], hi[0]) + 0.5) * res).astype(np.float32)[:, None]  # [h, 1]
+        x_col = x0 + (np.arange(lo[1], hi[1]) + 0.5) * res  # [w] cell centre x
+        y_row = y0 + (np.arange(lo[0], hi[0]) + 0.5) * res  # [h] cell centre y
         R_cw = frame.T_world_cam[:3, :3].T  # world -> camera rotation
         c = -R_cw @ frame.T_world_cam[:3, 3]
-        p_cam = [(R_cw[k, 0] * x_col + R_cw[k, 1] * y_row + c[k]).ravel() for k in range(3)]  # z = 0
-        z_cam = p_cam[2]  # [M], depth of each cell centre along the optical axis
-        zs = np.where(z_cam > 1e-6, z_cam, 1e-6)
-        u = np.floor(frame.K[0, 0] * p_cam[0] / zs + frame.K[0, 2]).astype(np.intp)
-        v = np.floor(frame.K[1, 1] * p_cam[1] / zs + frame.K[1, 2]).astype(np.intp)
-        r_cell = np.hypot(x_col - cam_xy[0], y_row - cam_xy[1]).ravel()
-        ok = (z_cam > 1e-6) & (u >= 0) & (u < w) & (v >= 0) & (v < h) & (r_cell <= cfg.affordance_max_range)
-        uo, vo = u[ok], v[ok]
-        visible = frame.depth[vo, uo] >= z_cam[ok] * 0.98 - res  # not occluded
+        H = frame.K @ np.column_stack([R_cw[:, 0], R_cw[:, 1], c])  # [3, 3]: (x, y, 1) -> (u z, v z, z)
+        z_cam = (H[2, 0] * x_col)[None, :] + (H[2, 1] * y_row + H[2, 2])[:, None]  # [h, w] depth along the axis
+        zs = np.maximum(z_cam, 1e-6)
+        u = np.floor(((H[0, 0] * x_col)[None, :] + (H[0, 1] * y_row + H[0, 2])[:, None]) / zs).astype(np.intp)
+        v = np.floor(((H[1, 0] * x_col)[None, :] + (H[1, 1] * y_row + H[1, 2])[:, None]) / zs).astype(np.intp)
+        r2_cell = ((x_col - cam_xy[0]) ** 2)[None, :] + ((y_row - cam_xy[1]) ** 2)[:, None]  # [h, w]
+        ok = ((z_cam > 1e-6) & (u.view(np.uintp) < w) & (v.view(np.uintp) < h)  # uintp: negatives are huge
+              & (r2_cell <= cfg.affordance_max_range ** 2)).ravel()
+        uo, vo, z_ok = u.ravel()[ok], v.ravel()[ok], z_cam.ravel()[ok]
+        # Occlusion: a cell is observed when its pixel sees the floor (every cell whose centre falls in
+        # such a pixel, so far cells stay dense where one pixel row spans many of them), or when the
+        # pixel sees something farther than the cell (the cell stands in front of it).
+        visible = _floor_pixels(frame, res)[vo, uo] | (frame.depth[vo, uo] >= z_ok * 0.98 - res)
         idx = np.flatnonzero(ok)[visible]
         frame_heat = np.zeros(shape[0] * shape[1], dtype=np.float32)  # per-cell max heat h_k
         frame_w = np.zeros_like(frame_heat)  # per-cell observation weight w_k
         frame_heat[idx] = vals[vo[visible], uo[visible]]
-        frame_w[idx] = 1.0 / (1.0 + (r_cell[idx] / cfg.affordance_range_scale) ** 2)
+        frame_w[idx] = 1.0 / (1.0 + r2_cell.ravel()[idx] / cfg.affordance_range_scale ** 2)
 
         # Object pixels: forward onto the footprint boundary they show (per-cell max).
         z = rays.xyz_hit[:, 2]

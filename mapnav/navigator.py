@@ -122,8 +122,9 @@ class Navigator:
         if not anchored:  # the fused peaks all lie outside the anchor view's region: keep the map as it was
             self.costmap.anchor(None, 0.0)
             return cands
+        frozen = "; later views only reveal obstacles" if self._view_relative in self.config.anchor_frozen else ""
         self._event(f"{self._view_relative} is view-relative: the goal is anchored to the view at t={t:.1f}s "
-                    f"(confidence {conf:.2f})")
+                    f"(confidence {conf:.2f}){frozen}")
         return anchored
 
     # ---- 1. the decision -----------------------------------------------------------------------
@@ -397,8 +398,11 @@ class Navigator:
         heat = self.grounder.predict(frame, self._instruction)
         for o in self.observers:
             o.on_frame(frame, heat)
-        ground = self.grounder.predict_ground(frame, self._instruction)  # None: project the image heatmap
-        self.costmap.update(frame, heat.values, ground)
+        if self._view_relative in self.config.anchor_frozen and self.costmap.anchored is not None:
+            self.costmap.update(frame)  # the anchored goal keeps the anchor view's meaning: obstacles only
+        else:
+            ground = self.grounder.predict_ground(frame, self._instruction)  # None: project the image heatmap
+            self.costmap.update(frame, heat.values, ground)
         self._last_ground_t = self.env.time
         if self._view_relative and self.costmap.anchored is None and heat.confidence > self._anchor_view[0]:
             # the most confident view before the goal is chosen is the one the goal will be anchored to

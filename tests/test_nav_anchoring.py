@@ -10,6 +10,9 @@ the one that fails without anchoring.)
 
 from __future__ import annotations
 
+from dataclasses import replace
+
+import numpy as np
 import pytest
 
 from mapnav.geometry import Pose2D
@@ -36,7 +39,8 @@ class CurrentViewOracle(OracleGrounder):
         return evaluate(self.spec, self.world, self.env.pose)
 
 
-def _run(world_name: str, start: tuple[float, float, float], instruction: str, max_time: float = 60.0):
+def _run(world_name: str, start: tuple[float, float, float], instruction: str, max_time: float = 60.0,
+         config: NavConfig | None = None, observers=()):
     spec = parse(instruction)
     assert spec is not None, instruction
     world = load_world(world_name, 0)
@@ -56,7 +60,8 @@ def _run(world_name: str, start: tuple[float, float, float], instruction: str, m
 
         env.observe = observe_and_keep
         region = evaluate(spec, world, env.pose)  # as seen from the start: what the instruction meant
-        result = Navigator(env, grounder, NavConfig(max_time_s=max_time, seed=0)).run(instruction)
+        config = config or NavConfig()
+        result = Navigator(env, grounder, replace(config, max_time_s=max_time, seed=0), observers=observers).run(instruction)
     _, x, y, _ = result.trajectory[-1]
     return result, region, (x, y)
 
@@ -77,6 +82,43 @@ def test_a_view_relative_goal_ends_in_the_region_seen_from_the_start(family: str
     assert result.outcome == REACHED, result.reason
     assert any("is view-relative: the goal is anchored" in e for e in result.events)
     assert region.distance_to(x, y) <= 0.1, (family, region.distance_to(x, y))
+
+
+def test_a_frozen_anchored_goal_takes_no_later_view_into_its_layer() -> None:
+    """anchor_frozen: once "4 m down the walkway" is anchored, the views re-grounded on the way (each
+    measuring 4 m from where the robot is then) leave the goal layer as the anchor view made it; the
+    obstacle layer still takes them, and the robot ends in the region seen from the start."""
+    from mapnav.observers import NavObserver
+
+    class Layers(NavObserver):
+        def __init__(self) -> None:
+            self.anchored: list[tuple[int, float, int]] = []  # (frames, affordance sum, obstacle cells known)
+
+        def on_costmap(self, cm) -> None:
+            if cm.anchored is not None:
+                self.anchored.append((cm.frames, float(cm.affordance.sum()), int((cm.occupancy >= 0).sum())))
+
+    layers = Layers()
+    world, start, instruction = CASES["along"]
+    result, region, (x, y) = _run(world, start, instruction, config=NavConfig(anchor_frozen=("along",)),
+                                  observers=[layers])
+    assert result.outcome == REACHED, result.reason
+    assert any("later views only reveal obstacles" in e for e in result.events)
+    assert region.distance_to(x, y) <= 0.1, region.distance_to(x, y)
+    assert len(layers.anchored) >= 3  # views were taken on the way
+    sums = np.array([s for _, s, _ in layers.anchored])
+    assert sums.min() > 0 and np.allclose(sums, sums[0])  # the goal layer never changed
+    known = [k for _, _, k in layers.anchored]
+    assert known[-1] > known[0]  # while the map kept growing
+
+
+def test_anchor_frozen_names_view_relative_relations_only() -> None:
+    from mapnav.errors import MapnavError
+
+    assert NavConfig().anchor_frozen == ("along",)
+    assert NavConfig(anchor_frozen=["along", "nearest"]).anchor_frozen == ("along", "nearest")
+    with pytest.raises(MapnavError, match="'between' is not a view-relative relation"):
+        NavConfig(anchor_frozen=("between",))
 
 
 def test_relations_that_do_not_depend_on_the_viewpoint_are_not_anchored() -> None:

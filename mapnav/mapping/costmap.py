@@ -41,8 +41,9 @@ Anchoring (`anchor`): a goal whose meaning depends on the viewpoint ("left of th
 nearest cone", "4 m along the path") is defined by the view in which it was grounded; a view from
 elsewhere calls another place "left of". `view_support` gives the cells that view found hot, and
 `anchor(support, margin)` confines the fused layer to them (grown by a margin): later views still
-fuse there, confirming the goal or moving its peak within the region, and the obstacle layer takes
-them all, but nothing outside the anchored region can become a goal.
+fuse there (unless the navigator freezes the anchored layer: `NavConfig.anchor_frozen`), confirming the
+goal or moving its peak within the region, and the obstacle layer takes them all, but nothing outside
+the anchored region can become a goal.
 """
 
 from __future__ import annotations

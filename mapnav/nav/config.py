@@ -35,6 +35,9 @@ class NavConfig:
     max_recoveries: int = 3  # per candidate, before falling back
     anchor_fraction: float = 0.5  # view-relative goals: the anchor view's cells >= this x its hottest ...
     anchor_margin_m: float = 1.0  # ... grown by this much are where the goal may be (CostMap.anchor)
+    # view-relative relations whose anchored goal layer takes no later view (the obstacle layer still does):
+    # "4 m along the path" re-grounded from each new pose measures 4 m from there, so it runs ahead
+    anchor_frozen: tuple[str, ...] = ("along",)
     seed: int = 0
     max_wall_s: float | None = 900.0  # wall-clock guard on top of max_time_s (None: off); a hung run fails
     costmap: CostmapConfig = field(default_factory=CostmapConfig)
@@ -55,6 +58,13 @@ class NavConfig:
         for name in ("max_refinements", "max_fallbacks", "max_recoveries"):
             if getattr(self, name) < 0:
                 raise MapnavError(f"navigation {name} must be >= 0, got {getattr(self, name)}")
+        from mapnav.tasks.spec import RELATIONS
+
+        object.__setattr__(self, "anchor_frozen", tuple(self.anchor_frozen))
+        for name in self.anchor_frozen:
+            if not (isinstance(name, str) and name in RELATIONS and RELATIONS[name].view_relative):
+                valid = ", ".join(r for r, info in RELATIONS.items() if info.view_relative)
+                raise MapnavError(f"navigation anchor_frozen: {name!r} is not a view-relative relation (valid: {valid})")
         if not 0.0 <= self.fade_ratio <= 1.0:
             raise MapnavError(f"navigation fade_ratio must be in [0, 1], got {self.fade_ratio}")
         if self.max_wall_s is not None and not self.max_wall_s > 0:

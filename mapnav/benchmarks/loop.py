@@ -2,8 +2,9 @@
 
 Why ratios: the machines are shared and noisy, so every target compares two things timed side by side
 in the same run (stages alternate round by round, so a busy machine slows all of them alike):
-- grounding (grounder.predict + predict_ground: the image model and, for robomap, its ground stream;
-  batch 1, 2 threads) <= 1.0x the camera render (env.observe, 224 x 224);
+- grounding (grounder.predict + predict_ground: the image model on one batch of the instruction and the
+  objects it names and, for robomap, its ground stream; 2 threads) <= 1.0x the camera render
+  (env.observe, 224 x 224);
 - the AHD decoder <= 20 % of the whole model forward (timed side by side; the decoder should be light next
   to the backbone), reported beside AHD / bilinear on the same backbone features;
 - the whole decision (render -> ground -> costmap update -> candidates -> reachability -> plan) <= 2.0x render;

@@ -96,6 +96,7 @@ class Peak:
 @dataclass(frozen=True)
 class Heatmap:
     values: np.ndarray  # float32 [H, W] in [0, 1]
+    calibrated_confidence: float | None = None  # the grounder's confidence that the goal is in view (None: the peak)
 
     @property
     def peak(self) -> Peak:
@@ -104,6 +105,9 @@ class Heatmap:
 
     @property
     def confidence(self) -> float:
+        """What refusal compares with the grounder's `refuse_threshold`."""
+        if self.calibrated_confidence is not None:
+            return float(self.calibrated_confidence)
         return float(self.values.max()) if self.values.size else 0.0
 
     def peaks(self, k: int = 5, min_distance: int = 12, threshold: float = 0.0) -> list[Peak]:

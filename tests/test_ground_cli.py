@@ -69,7 +69,7 @@ def test_ground_writes_the_overlay_and_prints_the_peaks(tmp_path, capsys, view_p
                                                         for u, v in ((p["u"], p["v"]) for p in doc["peaks"]))
     assert doc["threshold"] == 0.4 and doc["threshold_source"] == "checkpoint train config"
     assert doc["refuse"] == (doc["confidence"] < 0.4) and doc["confidence"] == confs[0]
-    assert re.search(r"^refuse: (yes|no) \(best peak", stdout, re.M)
+    assert re.search(r"^refuse: (yes|no) \(confidence", stdout, re.M)
     # what the text side understood, printed and in --json
     said = re.search(r"^understood: (.+) ([0-9.]+)$", stdout, re.M)
     assert said and said.group(1) == "between(sweeper, sweeper)", stdout

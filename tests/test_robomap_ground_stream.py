@@ -94,7 +94,7 @@ def sweepers_frame():
 
 def test_the_default_grounder_reasons_on_the_ground_with_the_shipped_stream(sweepers_frame):
     """robomap ships with its relation stream (the test fails, not skips, if the weights are missing):
-    a frame with depth gets the stream's ground heatmap, whose height is the image model's confidence;
+    a frame with depth gets the stream's ground heatmap, whose height is the grounder's confidence;
     robomap-image and a plain image get none. The navigator's predict + predict_ground of one frame
     run the image model once, on a batch of the instruction and the one category it names."""
     from mapnav.grounding import View, make_grounder

@@ -47,7 +47,7 @@ class ViewSample:
         self.geometry = ViewGeometry(np.asarray(depth, dtype=np.float32), np.asarray(K, dtype=np.float64),
                                      np.asarray(T_world_cam, dtype=np.float64))
         self.lifter = Lifter(self.geometry)
-        self.heatmaps: dict[str, np.ndarray] = {}  # text -> this view's image heatmap (robomap_rows shares them)
+        self.heatmaps: dict[str, Any] = {}  # text -> this view's Heatmap (robomap_rows shares them)
 
     def view(self):
         """The grounding contract's View of this sample (rgb with depth, K and pose)."""
@@ -77,10 +77,13 @@ def robomap_rows(base, composed=None) -> dict[str, tuple[GroundFn, float]]:
     robomap is base's ground stream (its image heatmap lifted when it has none)."""
     from mapnav.tasks.synthesis import point_heatmap
 
-    def heat(sample: ViewSample, text: str) -> np.ndarray:
+    def predicted(sample: ViewSample, text: str):
         if text not in sample.heatmaps:
-            sample.heatmaps[text] = np.asarray(base.predict(sample.view(), text).values, dtype=np.float32)
+            sample.heatmaps[text] = base.predict(sample.view(), text)
         return sample.heatmaps[text]
+
+    def heat(sample: ViewSample, text: str) -> np.ndarray:
+        return np.asarray(predicted(sample, text).values, dtype=np.float32)
 
     def lifted(sample, text):
         return sample.lifter.lift(heat(sample, text))
@@ -90,16 +93,18 @@ def robomap_rows(base, composed=None) -> dict[str, tuple[GroundFn, float]]:
         v, u = np.unravel_index(int(np.argmax(h)), h.shape)
         return sample.lifter.lift(point_heatmap(np.array([[u + 0.5, v + 0.5]]), h.shape) * float(h.max()))
 
-    def reasoned(g):
+    def reasoned(g, calibrated: bool):
         def run(sample, text):
+            confidence = predicted(sample, text).confidence if calibrated else None
             return g.ground_from_heatmaps(sample.lifter, heat(sample, text), g.spec_for(text),
-                                          lambda cat: heat(sample, object_text(cat)))
+                                          lambda cat: heat(sample, object_text(cat)), confidence)
         return run
 
-    rows = {"robomap": (reasoned(base) if base.offers_ground else lifted, base.refuse_threshold),
-            "robomap-image": (lifted, base.refuse_threshold), "point": (point, base.refuse_threshold)}
+    peak_threshold = base.peak_refuse_threshold  # the rows whose height is the image heatmap's peak
+    rows = {"robomap": (reasoned(base, True), base.refuse_threshold) if base.offers_ground else (lifted, peak_threshold),
+            "robomap-image": (lifted, peak_threshold), "point": (point, peak_threshold)}
     if composed is not None:
-        rows["composed"] = (reasoned(composed), composed.refuse_threshold)
+        rows["composed"] = (reasoned(composed, False), composed.refuse_threshold)
     return rows
 
 

@@ -122,8 +122,8 @@ def register(app: typer.Typer) -> None:
         understood = g.understand(text)
         heat = g.predict(View(rgb=rgb), text)  # Heatmap [H, W] at the image's size
         threshold, source = refuse_threshold(g.checkpoint)
-        if g.refuse_threshold != threshold:  # calibrated on val for the text side's conditioning
-            threshold, source = g.refuse_threshold, "calibrated on val with the text side's conditioning"
+        if g.refuse_threshold != threshold:  # the confidence calibration's, or the text side's conditioning's
+            threshold, source = g.refuse_threshold, "calibrated on val"
         h, w = rgb.shape[:2]
         min_dist = max(1, round(PEAK_MIN_DISTANCE_224 * max(h, w) / 224))
         peaks = heat.peaks(k=top, min_distance=min_dist)
@@ -134,7 +134,7 @@ def register(app: typer.Typer) -> None:
         for rank, p in enumerate(peaks, start=1):
             typer.echo(f"peak {rank}: u={p.u} v={p.v} confidence={p.value:.3f}")
         verdict = "yes" if refuse else "no"
-        typer.echo(f"refuse: {verdict} (best peak {heat.confidence:.3f} {'<' if refuse else '>='} threshold "
+        typer.echo(f"refuse: {verdict} (confidence {heat.confidence:.3f} {'<' if refuse else '>='} threshold "
                    f"{threshold:.2f}, {source})")
         typer.echo(f"overlay -> {out}")
         if json_out:

@@ -1,7 +1,9 @@
 """`mapnav train CONFIG.yaml [--resume] [--out DIR]`: train RoboMAP on `mapnav datagen` shards.
 
 A config with `kind: text` (configs/train/text.yaml) trains the text side instead: text-only, from
-the training grammar, `--out` naming its .safetensors file.
+the training grammar, `--out` naming its .safetensors file. `kind: ground_stream` trains the ground-plane
+relation stream; `kind: confidence` (configs/train/confidence.yaml) fits the robomap grounder's confidence
+calibration on val, `--out` naming its .json file.
 
 The config is a typed YAML file (see configs/train/sim-small.yaml; unknown keys are an error).
 `--resume` continues exactly from OUT/last.safetensors; `--out` overrides the config's output directory.
@@ -27,7 +29,8 @@ def register(app: typer.Typer) -> None:
         steps: int = typer.Option(None, help="override the number of steps"),
     ) -> None:
         """Train the RoboMAP grounding model (or, for a `kind: text` config, its text side; for a
-        `kind: ground_stream` config, its ground-plane relation stream)."""
+        `kind: ground_stream` config, its ground-plane relation stream; for a `kind: confidence` config,
+        calibrate its confidence on val)."""
         import json
 
         from mapnav.robomap.train import config_kind, load_train_config, train
@@ -50,6 +53,15 @@ def register(app: typer.Typer) -> None:
             metrics = train_stream(scfg)
             typer.echo(json.dumps({"out": str(scfg.out), "best_step": metrics["best_step"], "val": metrics["val"],
                                    "timing": metrics["timing"]}))
+            return
+
+        if config_kind(config) == "confidence":
+            from mapnav.robomap.confidence import calibrate, load_confidence_config
+
+            ccfg = load_confidence_config(config, out=out)
+            doc = calibrate(ccfg)
+            typer.echo(json.dumps({"out": str(ccfg.out), "calibration": doc["calibration"], "val": doc["val"],
+                                   "val_instruction_peak_alone": doc["val_instruction_peak_alone"]}))
             return
 
         cfg = load_train_config(config, out=out, model=model, decoder=decoder, loss=loss, fusion=fusion, steps=steps)

@@ -132,7 +132,7 @@ def evaluate_grounding(model_or_grounder, data_dir: str | Path, split: str = "va
     learned = model_or_grounder if isinstance(model_or_grounder, (RobomapGrounder, PointGrounder)) else None
     robomap = learned.robomap if isinstance(learned, PointGrounder) else learned
     if threshold is None and robomap is not None and robomap.conditioning is not None:
-        threshold, source = robomap.refuse_threshold, "text-side conditioning (calibrated on val)"
+        threshold, source = robomap.peak_refuse_threshold, "text-side conditioning (calibrated on val)"
     elif threshold is None:
         threshold, source = own
     else:

@@ -129,11 +129,13 @@ class ComposedGrounder(RobomapGrounder):
     def __init__(self, weights=None, threads: int = 2, text_encoder=None, text_side=None,
                  conditioning: bool = True) -> None:
         super().__init__(weights=weights, threads=threads, text_encoder=text_encoder, text_side=text_side,
-                         conditioning=conditioning, ground_stream=False)
+                         conditioning=conditioning, ground_stream=False, calibrated=False)
 
     @property
     def offers_ground(self) -> bool:
         return True
 
-    def ground_from_heatmaps(self, lifter, instruction_heat: np.ndarray, spec, object_heat) -> np.ndarray:
+    def ground_from_heatmaps(self, lifter, instruction_heat: np.ndarray, spec, object_heat,
+                             confidence: float | None = None) -> np.ndarray:
+        """The composed ground heatmap; its height is always the instruction heatmap's peak."""
         return compose_ground(lifter, instruction_heat, spec, object_heat)

@@ -16,8 +16,8 @@ Conditioning: the relation (the 11 spec relations, or unknown) and the `along` d
 grounder understood (`Understanding`); FiLM on every block.
 
 Output: logits [rows, cols]; `ground_values` turns them into a heatmap whose shape is the spatial
-softmax (scaled to peak 1) and whose height is the image model's confidence (its instruction heatmap's
-peak), so the refusal threshold calibrated for the image model keeps its meaning.
+softmax (scaled to peak 1) and whose height is the grounder's confidence (by default its instruction
+heatmap's peak), so the refusal threshold calibrated for that confidence keeps its meaning.
 """
 
 from __future__ import annotations
@@ -204,10 +204,12 @@ def stream_categories(spec) -> list[str]:
 
 
 def stream_ground(stream: RelationStream, lifter: Lifter, instruction_heat: np.ndarray, spec,
-                  object_heat: Callable[[str], np.ndarray], bf16: bool | None = None) -> np.ndarray:
+                  object_heat: Callable[[str], np.ndarray], confidence: float | None = None,
+                  bf16: bool | None = None) -> np.ndarray:
     """float32 [rows, cols]: the stream's ground heatmap for one view, from its image heatmaps of the
-    instruction and of the spec's named objects (object_heat(category) -> that image heatmap); spec None
-    (words nobody read) conditions on "unknown" with no named objects. bf16 None: INFERENCE_BF16."""
+    instruction and of the spec's named objects (object_heat(category) -> that image heatmap), peaking
+    at `confidence` (None: the instruction heatmap's peak); spec None (words nobody read) conditions on
+    "unknown" with no named objects. bf16 None: INFERENCE_BF16."""
     x = stream_inputs(lifter, instruction_heat, [object_heat(c) for c in stream_categories(spec)])
     rel = relation_index(None if spec is None else spec.relation)
     dist = float(spec.distance or 0.0) if spec is not None else 0.0
@@ -216,7 +218,8 @@ def stream_ground(stream: RelationStream, lifter: Lifter, instruction_heat: np.n
         x = torch.from_numpy(x)[None].contiguous(memory_format=torch.channels_last)  # [1, C, rows, cols]
         with torch.autocast("cpu", dtype=torch.bfloat16, enabled=bf16):
             logits = stream(x, torch.tensor([rel]), torch.tensor([dist]))
-        values = ground_values(logits, torch.tensor([float(instruction_heat.max())]))[0]
+        height = float(instruction_heat.max()) if confidence is None else float(confidence)
+        values = ground_values(logits, torch.tensor([height]))[0]
     return values.numpy().astype(np.float32)
 
 

@@ -9,7 +9,11 @@ Text embeddings are cached per instruction and image heatmaps per (image, text);
 with depth runs the instruction and the objects it names through the image model as one batch, so the
 navigator's `predict` and `predict_ground` of one frame make one forward; inference runs under
 torch.inference_mode on 2 threads.
-`robomap-image`: the same model without the stream (the navigator projects its image heatmap).
+A heatmap's confidence (what refusal compares with `refuse_threshold`) is the evidence that the goal is
+in view, calibrated per relation on val (`mapnav.robomap.confidence`): the instruction heatmap's peak or,
+when larger, how plainly the image model sees every object the instruction names.
+`robomap-image`: the same model without the stream and with the peak as its confidence (the navigator
+projects its image heatmap).
 `point`: the same model collapsed to its argmax, a single small Gaussian (sigma = POINT_SIGMA at 224 px)
 at the peak scaled to the peak's value: the paper's points baseline, with the same confidence.
 """
@@ -53,9 +57,12 @@ class RobomapGrounder(Grounder):
 
     def __init__(self, weights: Path | str | None = None, threads: int = 2, text_encoder=None,
                  text_side: Path | str | None = None, conditioning: bool = True,
-                 stream_weights: Path | str | None = None, ground_stream: bool = True) -> None:
+                 stream_weights: Path | str | None = None, ground_stream: bool = True,
+                 calibrated: bool = True, confidence_file: Path | str | None = None) -> None:
         """stream_weights: the ground stream's checkpoint (None: the shipped one, if shipped);
-        ground_stream False: the image model alone."""
+        ground_stream False: the image model alone; calibrated False: the heatmap's peak is its
+        confidence (else the calibration in confidence_file, None: the shipped one, when it was fitted
+        with these image weights and text side)."""
         import torch
 
         from mapnav.robomap.model import load_model
@@ -67,6 +74,7 @@ class RobomapGrounder(Grounder):
             hint = " (run `mapnav train configs/train/sim-small.yaml` to make it)" if weights == SHIPPED_WEIGHTS else ""
             raise MapnavError(f"RoboMAP weights not found at {weights}{hint}")
         torch.set_num_threads(threads)
+        self.weights = weights
         self.model, self.checkpoint = load_model(weights)
         self.text = text_encoder or TextEncoder()
         self._emb: dict[str, "torch.Tensor"] = {}
@@ -75,6 +83,18 @@ class RobomapGrounder(Grounder):
         self.conditioning = conditioning_for(self.understanding.doc, weights) if conditioning else None
         self._heat: OrderedDict[tuple, np.ndarray] = OrderedDict()
         self.stream, self.stream_doc = self._load_stream(stream_weights) if ground_stream else (None, None)
+        self.calibration = self._load_calibration(confidence_file) if calibrated else None
+
+    def _load_calibration(self, path):
+        from mapnav.robomap.confidence import SHIPPED_CONFIDENCE, load_calibration
+
+        return load_calibration(Path(path) if path is not None else SHIPPED_CONFIDENCE, self.provenance())
+
+    def provenance(self) -> dict[str, str]:
+        """The files a confidence calibration depends on, by sha256."""
+        from mapnav.robomap.text import sha256_file
+
+        return {"image_sha256": sha256_file(self.weights), "text_side_sha256": sha256_file(self.understanding.weights)}
 
     @staticmethod
     def _load_stream(path):
@@ -100,8 +120,16 @@ class RobomapGrounder(Grounder):
 
     @property
     def refuse_threshold(self) -> float:
-        """The refusal threshold on the peak value, calibrated on val: with the text side's conditioning,
-        its calibration; else the checkpoint's (calibrated when training ended)."""
+        """The refusal threshold on the heatmap's confidence, calibrated on val (see `peak_refuse_threshold`
+        when the confidence is the peak)."""
+        if self.calibration is not None:
+            return float(self.calibration.refuse_threshold)
+        return self.peak_refuse_threshold
+
+    @property
+    def peak_refuse_threshold(self) -> float:
+        """The refusal threshold on the image model's peak value, calibrated on val: with the text side's
+        conditioning, its calibration; else the checkpoint's (calibrated when training ended)."""
         from mapnav.robomap.model import refuse_threshold
 
         if self.conditioning is not None:
@@ -171,13 +199,44 @@ class RobomapGrounder(Grounder):
 
         return [object_text(c) for c in stream_categories(self.spec_for(instruction))]
 
+    def confidence_texts(self, instruction: str) -> list[str]:
+        """The object texts the calibrated confidence asks the image model about (the named categories)."""
+        if self.calibration is None:
+            return []
+        from mapnav.tasks.spec import category_of
+
+        spec = self.spec_for(instruction)
+        cats = [] if spec is None else [c for c in (category_of(n) for n in spec.objects) if c]
+        return [object_text(c) for c in dict.fromkeys(cats)]
+
+    def evidence_parts(self, rgb: np.ndarray, instruction: str) -> tuple[float, float | None]:
+        """(the instruction heatmap's peak, the named objects' presence or None) in one image."""
+        from mapnav.robomap.confidence import referent_presence
+
+        peak = float(self.heatmap_224(rgb, instruction).max())
+        presence = referent_presence(self.spec_for(instruction),
+                                     lambda cat: float(self.heatmap_224(rgb, object_text(cat)).max()))
+        return peak, presence
+
+    def confidence(self, rgb: np.ndarray, instruction: str) -> float:
+        """How sure the grounder is that the instruction's goal is in this image (module doc)."""
+        if self.calibration is None:
+            return float(self.heatmap_224(_check_rgb(rgb), instruction).max())
+        from mapnav.robomap.confidence import evidence
+
+        peak, presence = self.evidence_parts(_check_rgb(rgb), instruction)
+        return self.calibration.confidence(evidence(peak, presence), self.understand(instruction))
+
     def predict(self, view: View, instruction: str) -> Heatmap:
-        """The instruction's image heatmap; for a view the ground side will reason about, the named
-        objects' heatmaps are computed in the same batch (predict_ground then reads them from the cache)."""
+        """The instruction's image heatmap, whose confidence is the calibrated evidence (module doc); the
+        named objects' heatmaps that evidence and the ground side need are computed in the same batch
+        (predict_ground then reads them from the cache)."""
         view = as_view(view)
         rgb = _check_rgb(view.rgb)
-        heat = self.heatmaps_224(rgb, [instruction, *self.ground_texts(view, instruction)])[0]
-        return Heatmap(_resize_back(heat, rgb.shape[:2]))
+        texts = [instruction, *self.ground_texts(view, instruction), *self.confidence_texts(instruction)]
+        heat = self.heatmaps_224(rgb, texts)[0]
+        confidence = None if self.calibration is None else self.confidence(rgb, instruction)
+        return Heatmap(_resize_back(heat, rgb.shape[:2]), calibrated_confidence=confidence)
 
     def spec_for(self, instruction: str):
         """The goal spec the ground side reasons about: what the text side understood (else the
@@ -188,12 +247,14 @@ class RobomapGrounder(Grounder):
     def offers_ground(self) -> bool:
         return self.stream is not None
 
-    def ground_from_heatmaps(self, lifter, instruction_heat: np.ndarray, spec, object_heat) -> np.ndarray:
+    def ground_from_heatmaps(self, lifter, instruction_heat: np.ndarray, spec, object_heat,
+                             confidence: float | None = None) -> np.ndarray:
         """float32 [rows, cols]: the ground heatmap of one view from its image heatmaps (instruction_heat
-        at the view's size; object_heat(category) -> that object's): the relation stream's."""
+        at the view's size; object_heat(category) -> that object's): the relation stream's, peaking at
+        `confidence` (None: the instruction heatmap's peak)."""
         from mapnav.robomap.ground_stream import stream_ground
 
-        return stream_ground(self.stream, lifter, instruction_heat, spec, object_heat)
+        return stream_ground(self.stream, lifter, instruction_heat, spec, object_heat, confidence)
 
     def predict_ground(self, view, instruction: str) -> GroundHeatmap | None:
         """The goal region on the view's ground grid (robot frame), with an opinion on the floor in the
@@ -206,8 +267,10 @@ class RobomapGrounder(Grounder):
         lifter = Lifter(ViewGeometry(np.asarray(view.depth, np.float32), np.asarray(view.K, np.float64),
                                      np.asarray(view.T_world_cam, np.float64)))
         hw = view.rgb.shape[:2]
-        values = self.ground_from_heatmaps(lifter, self.predict(view, instruction).values, self.spec_for(instruction),
-                                           lambda cat: _resize_back(self.heatmap_224(view.rgb, object_text(cat)), hw))
+        heat = self.predict(view, instruction)
+        values = self.ground_from_heatmaps(lifter, heat.values, self.spec_for(instruction),
+                                           lambda cat: _resize_back(self.heatmap_224(view.rgb, object_text(cat)), hw),
+                                           heat.confidence)
         g = lifter.grid
         return GroundHeatmap(values=values, cell_size=g.cell_size, x_min=g.x_min, y_min=g.y_min,
                              T_world_ground=lifter.T_world_ground, support=lifter.in_view())
@@ -222,7 +285,7 @@ class RobomapImageGrounder(RobomapGrounder):
     def __init__(self, weights: Path | str | None = None, threads: int = 2, text_encoder=None,
                  text_side: Path | str | None = None, conditioning: bool = True) -> None:
         super().__init__(weights=weights, threads=threads, text_encoder=text_encoder, text_side=text_side,
-                         conditioning=conditioning, ground_stream=False)
+                         conditioning=conditioning, ground_stream=False, calibrated=False)
 
 
 def _resize_back(heat: np.ndarray, hw: tuple[int, int]) -> np.ndarray:
@@ -242,7 +305,8 @@ class PointGrounder(Grounder):
     def __init__(self, weights: Path | str | None = None, threads: int = 2, text_encoder=None,
                  text_side: Path | str | None = None, conditioning: bool = True) -> None:
         self.robomap = RobomapGrounder(weights=weights, threads=threads, text_encoder=text_encoder,
-                                       text_side=text_side, conditioning=conditioning)
+                                       text_side=text_side, conditioning=conditioning, ground_stream=False,
+                                       calibrated=False)
 
     @property
     def checkpoint(self) -> dict:

@@ -77,8 +77,8 @@ class TrainConfig(BaseModel):
         return v
 
 
-CONFIG_KINDS = ("grounding", "text", "ground_stream")  # `kind:` in a training config: the image model, the
-# text side, or the ground-plane relation stream (mapnav.robomap.ground_train)
+CONFIG_KINDS = ("grounding", "text", "ground_stream", "confidence")  # `kind:` in a training config: the image model,
+# the text side, the ground-plane relation stream (mapnav.robomap.ground_train) or the confidence calibration
 
 
 def _read_config(path: Path) -> tuple[dict, Any]:

@@ -1,0 +1,212 @@
+"""The robomap grounder's confidence that the instruction's goal is in view, calibrated on val.
+
+Why not the instruction heatmap's peak alone: the image model is least sure exactly where the words
+need reasoning ("the farthest chair", "free space in the room", "4 m along the path"), while it sees the
+named objects plainly; and a target is absent when what it names is not seen. So the evidence is the
+larger of
+- the instruction heatmap's peak, and
+- the referents' presence: the peak of the image model's heatmap of the least-seen named object
+  ("go to the chair"); the room is always present; a name the model has no object for (an unknown
+  noun, a path) gives no evidence, and the instruction's peak decides alone.
+
+Its scale is then calibrated on val per understood relation: a relation whose present targets' evidence
+sits lower than the others' (its val quantile `bound` under the threshold) is stretched piecewise-linearly
+so that its quantile lands on the threshold; the refusal threshold is the quantile `bound` of the other
+present targets (so about that share of them is falsely refused). No relation is squeezed. `mapnav train configs/train/confidence.yaml` writes the calibration.
+"""
+
+from __future__ import annotations
+
+import time
+from collections import defaultdict
+from pathlib import Path
+from typing import Any, Callable, Iterable
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field
+
+CONFIDENCE_FORMAT = "mapnav-confidence"
+SHIPPED_CONFIDENCE = Path(__file__).parent / "weights" / "robomap-confidence.json"
+MIN_RELATION_SAMPLES = 10  # present val samples a relation needs for a scale of its own
+
+
+def referent_presence(spec, object_peak: Callable[[str], float]) -> float | None:
+    """The least-seen referent's presence (object_peak(category) -> that object's heatmap peak; the
+    room is 1), or None when the spec names nothing, or a name with no object heatmap."""
+    from mapnav.tasks.spec import ROOM, category_of
+
+    if spec is None or not spec.objects:
+        return None
+    seen = []
+    for name in spec.objects:
+        if name == ROOM:
+            seen.append(1.0)
+            continue
+        cat = category_of(name)
+        if cat is None:
+            return None
+        seen.append(float(object_peak(cat)))
+    return min(seen)
+
+
+def evidence(instruction_peak: float, presence: float | None) -> float:
+    """What the goal's confidence is made of, before calibration."""
+    return float(instruction_peak) if presence is None else max(float(instruction_peak), float(presence))
+
+
+class ConfidenceCalibration(BaseModel):
+    """Maps evidence to a confidence on one scale for every relation (see the module doc)."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    refuse_threshold: float = Field(ge=0.0, le=1.0)
+    relation_thresholds: dict[str, float] = {}  # relation -> its val quantile, where below refuse_threshold
+    min_understanding: float = Field(0.9, ge=0.0, le=1.0)  # text-side confidence needed to use a relation's scale
+    bound: float = Field(0.08, gt=0.0, lt=1.0)  # the false-refusal share the quantiles are taken at
+
+    def relation_key(self, understood) -> str | None:
+        """The relation whose scale applies: the understood one when the text side is sure of it."""
+        rel = understood.relation
+        if rel is None or rel == "absent" or understood.confidence < self.min_understanding:
+            return None
+        return rel
+
+    def confidence(self, raw: float, understood) -> float:
+        """Calibrated confidence in [0, 1]: a relation's own threshold maps onto `refuse_threshold`."""
+        t = self.refuse_threshold
+        t_rel = self.relation_thresholds.get(self.relation_key(understood) or "", t)
+        raw = float(np.clip(raw, 0.0, 1.0))
+        if t_rel >= t or t_rel <= 0.0:
+            return raw
+        if raw < t_rel:
+            return raw * t / t_rel
+        return t + (1.0 - t) * (raw - t_rel) / (1.0 - t_rel)
+
+
+def fit_calibration(samples: Iterable[tuple[bool, float, Any]], bound: float = 0.08,
+                    min_understanding: float = 0.9) -> tuple[ConfidenceCalibration, dict[str, Any]]:
+    """samples: (present, evidence, understanding) per val sample -> the calibration and its val figures."""
+    rows = list(samples)
+    present = [(e, u) for p, e, u in rows if p]
+    if not present:
+        from mapnav.errors import MapnavError
+
+        raise MapnavError("confidence calibration: the val data holds no present target")
+    probe = ConfidenceCalibration(refuse_threshold=0.5, min_understanding=min_understanding, bound=bound)
+    by_rel: dict[str, list[float]] = defaultdict(list)
+    for e, u in present:
+        by_rel[probe.relation_key(u) or ""].append(e)
+    quantile = {k: float(np.quantile(v, bound)) for k, v in by_rel.items() if k and len(v) >= MIN_RELATION_SAMPLES}
+    # One pass over all present targets. Re-fitting the threshold without the relations that got a scale
+    # of their own climbs, relation by relation, to the most confident one's quantile: on val that gave
+    # each relation its own threshold and refused 0.32 of the targets the text side was unsure of.
+    t = float(np.clip(np.quantile([e for e, _ in present], bound), 0.02, 0.98))
+    own = {k for k, q in quantile.items() if q < t}
+    cal = ConfidenceCalibration(refuse_threshold=round(t, 4),
+                                relation_thresholds={k: round(quantile[k], 4) for k in sorted(own)},
+                                min_understanding=min_understanding, bound=bound)
+    return cal, val_figures(cal, rows)
+
+
+def val_figures(cal: ConfidenceCalibration, rows: list[tuple[bool, float, Any]]) -> dict[str, Any]:
+    """Refusal accuracy, false refusals (overall and per understood relation) of `cal` on rows."""
+    conf = [(p, cal.confidence(e, u) < cal.refuse_threshold, cal.relation_key(u)) for p, e, u in rows]
+    absent = [r for p, r, _ in conf if not p]
+    present = [r for p, r, _ in conf if p]
+    per: dict[str, list[bool]] = defaultdict(list)
+    for p, r, k in conf:
+        if p:
+            per[k or "unknown"].append(r)
+    return {"samples": len(rows), "present": len(present), "absent": len(absent),
+            "refusal_accuracy": float(np.mean(absent)) if absent else float("nan"),
+            "false_refusal": float(np.mean(present)) if present else float("nan"),
+            "false_refusal_per_relation": {k: round(float(np.mean(v)), 4) for k, v in sorted(per.items())}}
+
+
+# --- calibration on val ---------------------------------------------------------------------------
+
+
+class ConfidenceConfig(BaseModel):
+    """`kind: confidence`: which val sets to calibrate on and where the calibration goes."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    val_data: list[Path]
+    bound: float = Field(0.08, gt=0.0, lt=1.0)
+    min_understanding: float = Field(0.9, ge=0.0, le=1.0)
+    threads: int = Field(1, ge=1)
+    out: Path = SHIPPED_CONFIDENCE
+
+
+def load_confidence_config(path: Path, **overrides) -> ConfidenceConfig:
+    from mapnav.robomap.train import validated_config
+
+    return validated_config(path, ConfidenceConfig, overrides, kind="confidence")
+
+
+def collect(grounder, data_dir: Path, progress: bool = True) -> list[tuple[bool, float, float | None, Any]]:
+    """(present, instruction peak, referents' presence, understanding) for every sample of a val shard
+    set, through the grounder."""
+    from mapnav.robomap.dataset import GroundingDataset
+
+    ds = GroundingDataset(Path(data_dir), "val")
+    rows = []
+    t0 = time.perf_counter()
+    for si, (_, d, local) in enumerate(ds.by_shard()):
+        for j in local:
+            rgb, text = d["rgb"][int(d["frame_index"][j])], str(d["text"][j])
+            peak, presence = grounder.evidence_parts(rgb, text)
+            rows.append((str(d["relation"][j]) != "absent", peak, presence, grounder.understand(text)))
+        if progress:
+            done, el = si + 1, time.perf_counter() - t0
+            print(f"confidence: {data_dir} shard {done}/{len(ds.shards)}, {el:.0f} s, "
+                  f"ETA {el / done * (len(ds.shards) - done):.0f} s", flush=True)
+    return rows
+
+
+def calibrate(cfg: ConfidenceConfig, progress: bool = True) -> dict[str, Any]:
+    """Fit the calibration on cfg.val_data with the shipped image model and text side; write cfg.out."""
+    import torch
+
+    from mapnav.grounding import UNKNOWN
+    from mapnav.robomap.grounder import RobomapGrounder
+
+    torch.set_num_threads(cfg.threads)
+    g = RobomapGrounder(threads=cfg.threads, ground_stream=False, calibrated=False)
+    rows = [r for d in cfg.val_data for r in collect(g, d, progress)]
+    cal, figures = fit_calibration([(p, evidence(peak, pres), u) for p, peak, pres, u in rows], cfg.bound,
+                                   cfg.min_understanding)
+    # the instruction peak alone against the image model's own threshold, on the same samples
+    peak_only = ConfidenceCalibration(refuse_threshold=float(g.refuse_threshold))
+    before = val_figures(peak_only, [(p, peak, UNKNOWN) for p, peak, _, _ in rows])
+    doc = {"format": CONFIDENCE_FORMAT, "version": 1, "calibration": cal.model_dump(), "val": figures,
+           "val_instruction_peak_alone": before, "val_data": [str(d) for d in cfg.val_data], **g.provenance()}
+    save_calibration(doc, cfg.out)
+    return doc
+
+
+def save_calibration(doc: dict[str, Any], path: Path) -> None:
+    import json
+
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.tmp")
+    tmp.write_text(json.dumps(doc, indent=2, sort_keys=True) + "\n")
+    tmp.replace(path)
+
+
+def load_calibration(path: Path, provenance: dict[str, str]) -> ConfidenceCalibration | None:
+    """The calibration at path when it was fitted with these image weights and text side, else None."""
+    from mapnav.fileio import read_json_config
+
+    path = Path(path)
+    if not path.is_file():
+        return None
+    doc = read_json_config(path, CONFIDENCE_FORMAT, f"{CONFIDENCE_FORMAT} calibration")
+    if any(doc.get(k) != v for k, v in provenance.items()):
+        return None
+    return ConfidenceCalibration.model_validate(doc["calibration"])
+
+
+__all__ = ["CONFIDENCE_FORMAT", "ConfidenceCalibration", "ConfidenceConfig", "SHIPPED_CONFIDENCE", "calibrate",
+           "evidence", "fit_calibration", "load_calibration", "referent_presence", "val_figures"]

@@ -70,6 +70,7 @@ class Navigator:
         self._t_wall0 = time.perf_counter()
         self._view_relative: str | None = None  # the instruction's relation when it is view-relative
         self._anchor_view: tuple[float, float, np.ndarray | None] = (-1.0, 0.0, None)  # (confidence, t, support)
+        self._left_start = False  # the robot drove off before the goal was chosen (a closer look)
 
     # ---- the episode ---------------------------------------------------------------------------
 
@@ -188,6 +189,7 @@ class Navigator:
                 continue
             self._event(f"best match {best:.2f} < {self.refusal_threshold:.2f} after looking around: "
                         f"a closer look at ({cand.x:.2f}, {cand.y:.2f})")
+            self._left_start = True
             try:
                 self._drive(cand, res.path, until=enough)
             except Fallback as fb:
@@ -398,13 +400,16 @@ class Navigator:
         heat = self.grounder.predict(frame, self._instruction)
         for o in self.observers:
             o.on_frame(frame, heat)
-        if self._view_relative in self.config.anchor_frozen and self.costmap.anchored is not None:
-            self.costmap.update(frame)  # the anchored goal keeps the anchor view's meaning: obstacles only
+        frozen = self._view_relative in self.config.anchor_frozen and (self.costmap.anchored is not None
+                                                                      or self._left_start)
+        if frozen:  # the goal keeps the meaning of the views where it was said: this one reveals obstacles only
+            self.costmap.update(frame)
         else:
             ground = self.grounder.predict_ground(frame, self._instruction)  # None: project the image heatmap
             self.costmap.update(frame, heat.values, ground)
         self._last_ground_t = self.env.time
-        if self._view_relative and self.costmap.anchored is None and heat.confidence > self._anchor_view[0]:
+        if (self._view_relative and not frozen and self.costmap.anchored is None
+                and heat.confidence > self._anchor_view[0]):
             # the most confident view before the goal is chosen is the one the goal will be anchored to
             self._anchor_view = (heat.confidence, self.env.time, self.costmap.view_support(self.config.anchor_fraction))
         for o in self.observers:

@@ -112,6 +112,48 @@ def test_a_frozen_anchored_goal_takes_no_later_view_into_its_layer() -> None:
     assert known[-1] > known[0]  # while the map kept growing
 
 
+def test_a_closer_look_does_not_move_a_frozen_goal_to_where_it_was_looked_from() -> None:
+    """A weak "4 m down the walkway" (half confidence until the robot has driven 1.5 m; nothing in the
+    look-around's other directions) gets a closer look; the views on the way, re-grounded from where the
+    robot is then, are sure (1.0) but measure 4 m from there. The goal keeps the start views' meaning: the
+    robot ends in the region seen from the start."""
+    import math
+
+    from mapnav.geometry import wrap_angle
+    from mapnav.goals import RefusalPolicy
+    from mapnav.grounding import Heatmap
+
+    class SureOnceMoved(CurrentViewOracle):
+        def predict(self, view, instruction):
+            heat = super().predict(view, instruction)
+            pose = self.env.pose
+            if abs(wrap_angle(pose.yaw - self.start.yaw)) > 0.5:
+                return Heatmap(heat.values * 0.0)
+            moved = math.hypot(pose.x - self.start.x, pose.y - self.start.y)
+            return Heatmap(heat.values * (1.0 if moved >= 1.5 else 0.5))
+
+    world_name, start, instruction = CASES["along"]
+    spec = parse(instruction)
+    world = load_world(world_name, 0)
+    with SimEnv(world) as env:
+        env.reset(Pose2D(*start))
+        frames = {}
+        grounder = SureOnceMoved(world, env, spec, lambda: frames["f"])
+        observe = env.observe
+
+        def observe_and_keep():
+            frames["f"] = observe()
+            return frames["f"]
+
+        env.observe = observe_and_keep
+        region = evaluate(spec, world, env.pose)
+        config = NavConfig(max_time_s=60.0, seed=0, refusal=RefusalPolicy(threshold=0.8))
+        result = Navigator(env, grounder, config).run(instruction)
+    _, x, y, _ = result.trajectory[-1]
+    assert result.looked_closer and result.outcome == REACHED, result.events
+    assert region.distance_to(x, y) <= 0.1, region.distance_to(x, y)
+
+
 def test_anchor_frozen_names_view_relative_relations_only() -> None:
     from mapnav.errors import MapnavError
 

@@ -35,8 +35,9 @@ class NavConfig:
     max_recoveries: int = 3  # per candidate, before falling back
     anchor_fraction: float = 0.5  # view-relative goals: the anchor view's cells >= this x its hottest ...
     anchor_margin_m: float = 1.0  # ... grown by this much are where the goal may be (CostMap.anchor)
-    # view-relative relations whose anchored goal layer takes no later view (the obstacle layer still does):
-    # "4 m along the path" re-grounded from each new pose measures 4 m from there, so it runs ahead
+    # view-relative relations whose goal layer takes only the views from where the instruction was given (the
+    # first view and the look-around; the obstacle layer takes every view): "4 m along the path" re-grounded
+    # from a closer look or while driving measures 4 m from there, so it runs ahead
     anchor_frozen: tuple[str, ...] = ("along",)
     seed: int = 0
     max_wall_s: float | None = 900.0  # wall-clock guard on top of max_time_s (None: off); a hung run fails

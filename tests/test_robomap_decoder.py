@@ -40,6 +40,25 @@ def test_fast_ahd_equals_pixelshuffle_softmax_and_unfold_upsample():
     assert torch.allclose(fast, slow, atol=1e-5)
 
 
+def test_fast_ahd_trains_like_the_softmax_formula():
+    """The forward's folded softmax gives the weights the same gradients as the plain formula."""
+    torch.manual_seed(1)
+    f = torch.randn(2, 32, 16, 16)
+    grads = []
+    for fast in (True, False):
+        torch.manual_seed(2)
+        dec = build_decoder(32, DecoderConfig(name="ahd", bottleneck=16))
+        if fast:
+            out = dec(f)
+        else:
+            w = dec.kernels_full(f)  # [2, 9, 224, 224], softmax over the taps
+            neigh = F.interpolate(F.unfold(dec.cap(f), 3, padding=1).view(2, 9, 16, 16), scale_factor=14)
+            out = (w * neigh).sum(dim=1, keepdim=True).clamp(-15, 15)
+        (out ** 2).mean().backward()
+        grads.append(torch.cat([p.grad.flatten() for p in dec.parameters()]))
+    torch.testing.assert_close(grads[0], grads[1], atol=1e-6, rtol=1e-4)
+
+
 def test_ahd_output_is_a_convex_combination_of_the_coarse_map():
     dec = build_decoder(32, DecoderConfig(name="ahd", bottleneck=16)).eval()
     f = torch.randn(1, 32, 16, 16)

@@ -94,13 +94,18 @@ class AdaptiveHeatmapDecoder(nn.Module):
     def forward(self, f_low: torch.Tensor) -> torch.Tensor:
         b, _, h, w = f_low.shape
         m_low = self.cap(f_low)  # [B, 1, h, w]
-        neigh = F.unfold(m_low, self.k, padding=self.k // 2).view(b, self.k * self.k, 1, 1, h, w)
-        kern = self.kernels(f_low)  # [B, k*k, r, r, h, w]
+        k2 = self.k * self.k
+        neigh = F.unfold(m_low, self.k, padding=self.k // 2).view(b, k2, 1, 1, h, w)
+        # The softmax over the taps folded into the sum: sum_t e_t * M_t / sum_t e_t with
+        # e = exp(logits - max over taps), in place on the fresh logits (the shift is a constant:
+        # detached); the kernels are never normalised on their own (`kernels` does that for inspection).
+        e = self._scaled_kernel_logits(f_low).view(b, k2, self.r, self.r, h, w)
+        e = e.sub_(e.detach().amax(dim=1, keepdim=True)).exp_()  # [B, k*k, r, r, h, w]
         # sum over taps accumulated in place (no [B, k*k, r, r, h, w] product temporary)
-        out = kern[:, 0] * neigh[:, 0]  # [B, r, r, h, w]
-        for t in range(1, self.k * self.k):
-            out.addcmul_(kern[:, t], neigh[:, t])
-        out.clamp_(-LOGIT_CLAMP, LOGIT_CLAMP)  # elementwise, so before the layout change
+        out = e[:, 0] * neigh[:, 0]  # [B, r, r, h, w]
+        for t in range(1, k2):
+            out.addcmul_(e[:, t], neigh[:, t])
+        out = out.div_(e.sum(dim=1)).clamp_(-LOGIT_CLAMP, LOGIT_CLAMP)  # elementwise, so before the layout change
         return out.permute(0, 3, 1, 4, 2).reshape(b, 1, h * self.r, w * self.r)  # [B, 1, 224, 224]
 
 

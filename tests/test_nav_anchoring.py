@@ -147,7 +147,7 @@ def test_a_closer_look_does_not_move_a_frozen_goal_to_where_it_was_looked_from()
 
         env.observe = observe_and_keep
         region = evaluate(spec, world, env.pose)
-        config = NavConfig(max_time_s=60.0, seed=0, refusal=RefusalPolicy(threshold=0.8))
+        config = NavConfig(max_time_s=60.0, seed=0, refusal=RefusalPolicy(threshold=0.8), anchor_frozen=("along",))
         result = Navigator(env, grounder, config).run(instruction)
     _, x, y, _ = result.trajectory[-1]
     assert result.looked_closer and result.outcome == REACHED, result.events
@@ -157,7 +157,7 @@ def test_a_closer_look_does_not_move_a_frozen_goal_to_where_it_was_looked_from()
 def test_anchor_frozen_names_view_relative_relations_only() -> None:
     from mapnav.errors import MapnavError
 
-    assert NavConfig().anchor_frozen == ("along",)
+    assert NavConfig().anchor_frozen == ()
     assert NavConfig(anchor_frozen=["along", "nearest"]).anchor_frozen == ("along", "nearest")
     with pytest.raises(MapnavError, match="'between' is not a view-relative relation"):
         NavConfig(anchor_frozen=("between",))

@@ -17,7 +17,7 @@ fade_ratio: 0.6           # leave a goal whose fused score fell below the thresh
 max_recoveries: 3         # recovery behaviours per candidate before falling back
 anchor_fraction: 0.5      # view-relative goals: cells of the anchor view at least this x its hottest ...
 anchor_margin_m: 1.0      # ... grown by this many metres are where the goal may be (CostMap.anchor)
-anchor_frozen: [along]    # view-relative relations whose anchored goal layer takes no later view (obstacles still do)
+anchor_frozen: []         # view-relative relations whose goal layer takes only the views from the start (e.g. [along])
 seed: 0                   # planner seed (goto: also the generated world's seed; eval: the episode's)
 max_wall_s: 900.0         # wall-clock guard on top of max_time_s (null: off); a hung run fails
 

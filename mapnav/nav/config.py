@@ -37,8 +37,9 @@ class NavConfig:
     anchor_margin_m: float = 1.0  # ... grown by this much are where the goal may be (CostMap.anchor)
     # view-relative relations whose goal layer takes only the views from where the instruction was given (the
     # first view and the look-around; the obstacle layer takes every view): "4 m along the path" re-grounded
-    # from a closer look or while driving measures 4 m from there, so it runs ahead
-    anchor_frozen: tuple[str, ...] = ("along",)
+    # from a closer look or while driving measures 4 m from there. Off by default: with robomap's calibrated
+    # confidence "along" is accepted on the first view, and freezing that one view reached fewer dev goals
+    anchor_frozen: tuple[str, ...] = ()
     seed: int = 0
     max_wall_s: float | None = 900.0  # wall-clock guard on top of max_time_s (None: off); a hung run fails
     costmap: CostmapConfig = field(default_factory=CostmapConfig)

@@ -179,6 +179,20 @@ def test_grounders_understand():
         g.understand("   ")
 
 
+def test_the_spec_the_ground_side_reasons_about_keeps_the_distance_the_words_name():
+    """`along` goals carry their "N metres" into the spec the ground stream is conditioned on (it was
+    trained on the specs' distances); no distance named means the path's end."""
+    from mapnav.robomap.grounder import RobomapGrounder
+    from mapnav.tasks.phrasings import spoken_distance
+
+    g = RobomapGrounder(ground_stream=False, calibrated=False)
+    for text, distance in (("walk 4 m along the trail", 4.0), ("proceed 2.5 metres down the path", 2.5),
+                           ("go forward 5 meters on the track", 5.0), ("go to the end of the path", None)):
+        spec = g.spec_for(text)
+        assert spec is not None and spec.relation == "along" and spec.distance == distance, (text, spec)
+    assert spoken_distance("near the chair") is None and g.spec_for("near the chair").distance is None
+
+
 def test_shipped_conditioning_was_chosen_on_val_and_holds_its_refusal_bounds():
     """The image model hears the understood goal's canonical TRAIN wording: chosen on val against the
     words as said, with the refusal threshold calibrated on val for it."""

@@ -19,7 +19,6 @@ file pinned in `weights/pins.json` like the image model. Training: `mapnav train
 from __future__ import annotations
 
 import json
-import re
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
@@ -254,9 +253,6 @@ class TextUnderstanding:
         return self.understand_many([instruction])[0]
 
 
-_DISTANCE = re.compile(r"(\d+(?:\.\d+)?)\s*(?:metres|meters|metre|meter|m)\b")
-
-
 def spec_of(understood, instruction: str) -> GoalSpec | None:
     """The goal spec an understanding names (the distance of `along` read from the instruction's
     "N metres"), or None when it names nothing a world has (absent, unknown, a slot left empty)."""
@@ -264,10 +260,9 @@ def spec_of(understood, instruction: str) -> GoalSpec | None:
 
     if understood.relation in (None, ABSENT) or any(o in (NONE, ABSENT) for o in understood.objects):
         return None
-    distance = None
-    if understood.relation == "along":
-        m = _DISTANCE.search(instruction.lower())
-        distance = float(m.group(1)) if m else None
+    from mapnav.tasks.phrasings import spoken_distance
+
+    distance = spoken_distance(instruction) if understood.relation == "along" else None
     try:
         return GoalSpec(relation=understood.relation, objects=list(understood.objects), distance=distance)
     except ValidationError:  # e.g. free_space_in on a category that is not a flat area

@@ -443,14 +443,25 @@ def all_templates(split: Split | None = None) -> list[tuple[str, str]]:
     return [(f, t) for table in tables for f, ts in table.items() for t in ts]
 
 
+_SPOKEN_DISTANCE = re.compile(r"(\d+(?:\.\d+)?)\s*(?:metres|meters|metre|meter|m)\b")
+
+
+def spoken_distance(text: str) -> float | None:
+    """The "N metres" an instruction names (an `along` goal's distance), None when it names none."""
+    m = _SPOKEN_DISTANCE.search(text.lower())
+    return float(m.group(1)) if m else None
+
+
 def understood_spec(grounder, instruction: str):
     """The goal spec the words ask for: the grounder's `understand` when it names a relation and its
-    objects, else the task templates' parser; None when neither reads them."""
+    objects (an `along` goal with the distance the words name), else the task templates' parser; None
+    when neither reads them."""
     text = validate_instruction(instruction)
     u = grounder.understand(text)
     if u.relation is not None and u.relation != "absent" and u.objects:
+        distance = spoken_distance(text) if u.relation == "along" else None
         try:
-            return GoalSpec(relation=u.relation, objects=list(u.objects))
+            return GoalSpec(relation=u.relation, objects=list(u.objects), distance=distance)
         except ValueError:
             pass
     return parse(text)
@@ -459,6 +470,6 @@ def understood_spec(grounder, instruction: str):
 __all__ = [
     "FAMILIES", "PATH_WORDS", "SPLITS", "TEST", "TRAIN", "VAL", "VAL_FAMILIES", "all_templates", "canonical_wording", "family_of", "match", "normalise", "parse",
     "phrase", "plural_words", "pluralise", "recombined_templates", "rephrase", "singular_words", "split_of",
-    "understood_spec",
+    "spoken_distance", "understood_spec",
 ]
 

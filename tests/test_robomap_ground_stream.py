@@ -133,3 +133,45 @@ def test_stream_data_drops_samples_whose_region_has_no_cell_on_the_grid(tmp_path
     d = StreamData(tmp_path / "f.npz")
     assert len(d) == 2 and d.relation.tolist() == [0, 2]
     assert bool(d.regions(np.arange(2)).flatten(1).any(1).all())
+
+
+def test_floor_colour_inputs_and_the_colours_added_to_old_features_match_precompute(tmp_path, sweepers_frame):
+    """A stream with floor_colour reads the view's colours lifted onto the grid (3 more view channels,
+    flipped by mirroring); `ensure_colour` adds them to a features file in precompute's frame order."""
+    from mapnav.mapping.ground import Lifter, ViewGeometry
+    from mapnav.robomap.datagen import DatagenConfig, generate
+    from mapnav.robomap.ground_stream import COLOUR_CHANNELS, lifted_colour, stream_ground, stream_inputs
+    from mapnav.robomap.ground_train import ImageHeatmaps, ensure_colour, mirrored, precompute
+    from mapnav.tasks.seeds import SEED_RANGES
+
+    cfg = StreamConfig(width=16, blocks=1, dilations=(1,), floor_colour=True)
+    assert cfg.in_channels == IN_CHANNELS + COLOUR_CHANNELS
+    f = sweepers_frame
+    lifter = Lifter(ViewGeometry(f.depth, f.K, f.T_world_cam))
+    heat = np.zeros(f.rgb.shape[:2], np.float32)
+    x = stream_inputs(lifter, heat, [], f.rgb)
+    assert x.shape == (cfg.in_channels, *GROUND_GRID.shape)
+    colour = lifted_colour(lifter, f.rgb)
+    assert np.array_equal(x[5:8], colour) and 0.0 <= colour.min() and colour.max() <= 1.0
+    seen = lifter.geometry().floor_visible
+    assert colour[:, seen].max() > 0.2 and colour[:, ~seen & (lifter.lift(np.ones_like(heat)) == 0)].max() == 0.0
+    with pytest.raises(ValueError, match="rgb"):
+        stream_ground(RelationStream(cfg), lifter, heat, None, lambda c: heat)
+    # mirroring flips the colour channels with the other view channels, not the coordinates
+    t = torch.from_numpy(x)[None]
+    mx, _, _ = mirrored(t, torch.zeros(1, *GROUND_GRID.shape, dtype=torch.bool), torch.tensor([0]),
+                        torch.tensor([True]), cfg.view_channels)
+    assert torch.equal(mx[0, 5:8], t[0, 5:8].flip(-1)) and torch.equal(mx[0, 8:], t[0, 8:])
+
+    data = tmp_path / "views"
+    generate(data, DatagenConfig(worlds=1, views_per_world=2, samples_per_view=2, split="val", use="regression",
+                                 seed_base=SEED_RANGES["regression"].start + 900, phrasing_split="test"),
+             workers=1, progress=False)
+    feats = precompute(data, "val", ImageHeatmaps(threads=1), tmp_path / "f.npz", progress=False)
+    with np.load(feats) as z:
+        arrays = {k: z[k] for k in z.files}
+    assert len(arrays["colour"]) == len(arrays["geometry"]) >= 1
+    np.savez(tmp_path / "old.npz", **{k: v for k, v in arrays.items() if k != "colour"})
+    ensure_colour(data, "val", tmp_path / "old.npz", progress=False)
+    with np.load(tmp_path / "old.npz") as z:
+        assert np.array_equal(z["colour"], arrays["colour"])

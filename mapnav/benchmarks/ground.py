@@ -97,7 +97,7 @@ def robomap_rows(base, composed=None) -> dict[str, tuple[GroundFn, float]]:
         def run(sample, text):
             confidence = predicted(sample, text).confidence if calibrated else None
             return g.ground_from_heatmaps(sample.lifter, heat(sample, text), g.spec_for(text),
-                                          lambda cat: heat(sample, object_text(cat)), confidence)
+                                          lambda cat: heat(sample, object_text(cat)), confidence, rgb=sample.rgb)
         return run
 
     peak_threshold = base.peak_refuse_threshold  # the rows whose height is the image heatmap's peak

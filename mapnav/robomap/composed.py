@@ -136,6 +136,6 @@ class ComposedGrounder(RobomapGrounder):
         return True
 
     def ground_from_heatmaps(self, lifter, instruction_heat: np.ndarray, spec, object_heat,
-                             confidence: float | None = None) -> np.ndarray:
+                             confidence: float | None = None, rgb: np.ndarray | None = None) -> np.ndarray:
         """The composed ground heatmap; its height is always the instruction heatmap's peak."""
         return compose_ground(lifter, instruction_heat, spec, object_heat)

@@ -37,6 +37,7 @@ from mapnav.tasks.spec import RELATIONS
 STREAM_RELATIONS = tuple(RELATIONS) + ("unknown",)  # conditioning classes
 UNKNOWN_INDEX = len(STREAM_RELATIONS) - 1
 VIEW_CHANNELS = 5  # instruction, object A, object B, floor seen, object hits (then the coordinates)
+COLOUR_CHANNELS = 3  # with StreamConfig.floor_colour: the view's RGB lifted (after the view channels)
 IN_CHANNELS = VIEW_CHANNELS + 4  # x, y, cos bearing, sin bearing
 STREAM_FORMAT = "mapnav-ground-stream"
 SHIPPED_STREAM = Path(__file__).parent / "weights" / "robomap-ground-stream.safetensors"
@@ -50,6 +51,16 @@ class StreamConfig:
     width: int = 32  # channels at 1/2 resolution; 2x at 1/4
     blocks: int = 2  # residual blocks per resolution
     dilations: tuple[int, ...] = (1, 2, 4)  # of the 1/4-resolution blocks (receptive field for "between")
+    floor_colour: bool = False  # the view's colours lifted onto the grid too (a path is only seen in colour)
+
+    @property
+    def view_channels(self) -> int:
+        """Channels that describe the view (flipped by mirroring), before the coordinates."""
+        return VIEW_CHANNELS + (COLOUR_CHANNELS if self.floor_colour else 0)
+
+    @property
+    def in_channels(self) -> int:
+        return self.view_channels + 4
 
 
 def relation_index(relation: str | None) -> int:
@@ -73,15 +84,24 @@ def _coordinates(grid: GroundGrid) -> np.ndarray:
     return out
 
 
-def stream_inputs(lifter: Lifter, instruction_heat: np.ndarray, object_heats: list[np.ndarray]) -> np.ndarray:
-    """float32 [IN_CHANNELS, rows, cols] for one view and instruction (image heatmaps at the view's size)."""
+def lifted_colour(lifter: Lifter, rgb: np.ndarray) -> np.ndarray:
+    """float32 [3, rows, cols] in [0, 1]: the view's colours on the ground grid (0 where unobserved)."""
+    rgb = np.asarray(rgb, dtype=np.float32) / 255.0
+    return np.stack([lifter.lift(rgb[..., c]) for c in range(3)])
+
+
+def stream_inputs(lifter: Lifter, instruction_heat: np.ndarray, object_heats: list[np.ndarray],
+                  rgb: np.ndarray | None = None) -> np.ndarray:
+    """float32 [in_channels, rows, cols] for one view and instruction (image heatmaps at the view's size;
+    rgb uint8 [H, W, 3] for a stream with floor_colour, else None)."""
     grid = lifter.grid
     geo = lifter.geometry()
     lifted = [lifter.lift(instruction_heat)]
     for k in range(2):
         lifted.append(lifter.lift(object_heats[k]) if k < len(object_heats) else np.zeros(grid.shape, np.float32))
+    colour = [] if rgb is None else [lifted_colour(lifter, rgb)]
     return np.concatenate([np.stack(lifted), geo.floor_visible[None].astype(np.float32),
-                           np.log1p(geo.object_hits)[None].astype(np.float32), _coordinates(grid)])
+                           np.log1p(geo.object_hits)[None].astype(np.float32), *colour, _coordinates(grid)])
 
 
 class _Block(nn.Module):
@@ -104,7 +124,7 @@ class _Block(nn.Module):
 
 
 class RelationStream(nn.Module):
-    """[B, IN_CHANNELS, rows, cols] + relation [B] + distance [B] -> logits [B, rows, cols] (a small U-Net)."""
+    """[B, in_channels, rows, cols] + relation [B] + distance [B] -> logits [B, rows, cols] (a small U-Net)."""
 
     def __init__(self, config: StreamConfig = StreamConfig()) -> None:
         super().__init__()
@@ -112,7 +132,7 @@ class RelationStream(nn.Module):
         w, cond = config.width, 64
         self.relation = nn.Embedding(len(STREAM_RELATIONS), cond)
         self.distance = nn.Linear(2, cond)  # (distance / 5 m, has distance)
-        self.stem = nn.Sequential(nn.Conv2d(IN_CHANNELS, w, 3, stride=2, padding=1), nn.GELU())  # 1/2
+        self.stem = nn.Sequential(nn.Conv2d(config.in_channels, w, 3, stride=2, padding=1), nn.GELU())  # 1/2
         self.high = nn.ModuleList(_Block(w, cond) for _ in range(config.blocks))
         self.down = nn.Sequential(nn.Conv2d(w, 2 * w, 3, stride=2, padding=1), nn.GELU())  # 1/4
         self.low = nn.ModuleList(_Block(2 * w, cond, d) for d in config.dilations)
@@ -182,7 +202,8 @@ def load_stream(path) -> tuple[RelationStream, dict]:
     doc = read_json_config(side, STREAM_FORMAT, f"{STREAM_FORMAT} checkpoint")
     cfg = doc["config"]
     stream = RelationStream(StreamConfig(width=int(cfg["width"]), blocks=int(cfg["blocks"]),
-                                         dilations=tuple(int(d) for d in cfg["dilations"])))
+                                         dilations=tuple(int(d) for d in cfg["dilations"]),
+                                         floor_colour=bool(cfg.get("floor_colour", False))))
     verify_pinned(path, required=is_shipped(path))
     state = read_safetensors(path)
     try:
@@ -205,12 +226,16 @@ def stream_categories(spec) -> list[str]:
 
 def stream_ground(stream: RelationStream, lifter: Lifter, instruction_heat: np.ndarray, spec,
                   object_heat: Callable[[str], np.ndarray], confidence: float | None = None,
-                  bf16: bool | None = None) -> np.ndarray:
+                  bf16: bool | None = None, rgb: np.ndarray | None = None) -> np.ndarray:
     """float32 [rows, cols]: the stream's ground heatmap for one view, from its image heatmaps of the
     instruction and of the spec's named objects (object_heat(category) -> that image heatmap), peaking
     at `confidence` (None: the instruction heatmap's peak); spec None (words nobody read) conditions on
-    "unknown" with no named objects. bf16 None: INFERENCE_BF16."""
-    x = stream_inputs(lifter, instruction_heat, [object_heat(c) for c in stream_categories(spec)])
+    "unknown" with no named objects. bf16 None: INFERENCE_BF16. rgb: the view's image (a stream with
+    floor_colour needs it)."""
+    if stream.config.floor_colour and rgb is None:
+        raise ValueError("this ground stream reads the view's colours: pass rgb")
+    x = stream_inputs(lifter, instruction_heat, [object_heat(c) for c in stream_categories(spec)],
+                      rgb if stream.config.floor_colour else None)
     rel = relation_index(None if spec is None else spec.relation)
     dist = float(spec.distance or 0.0) if spec is not None else 0.0
     bf16 = INFERENCE_BF16 if bf16 is None else bf16
@@ -223,6 +248,6 @@ def stream_ground(stream: RelationStream, lifter: Lifter, instruction_heat: np.n
     return values.numpy().astype(np.float32)
 
 
-__all__ = ["IN_CHANNELS", "VIEW_CHANNELS", "RelationStream", "STREAM_RELATIONS", "StreamConfig", "coordinate_channels",
+__all__ = ["COLOUR_CHANNELS", "IN_CHANNELS", "VIEW_CHANNELS", "lifted_colour", "RelationStream", "STREAM_RELATIONS", "StreamConfig", "coordinate_channels",
            "ground_values", "load_stream", "region_loss", "relation_index", "save_stream", "stream_categories", "stream_ground",
            "stream_inputs"]

@@ -24,6 +24,7 @@ import numpy as np
 import torch
 from pydantic import BaseModel, ConfigDict, Field
 
+from mapnav.errors import MapnavError
 from mapnav.mapping.ground import peak_in_region
 from mapnav.robomap.grounder import object_text
 
@@ -44,6 +45,7 @@ class StreamTrainConfig(BaseModel):
     weight_decay: float = 0.05
     unknown_rate: float = Field(0.15, ge=0.0, le=1.0)
     mirror_rate: float = Field(0.0, ge=0.0, le=1.0)  # samples flipped left-right (see `mirrored`)
+    floor_colour: bool = False  # the view's colours lifted onto the grid as inputs too (StreamConfig)
     bf16: bool = True
     threads: int = Field(2, ge=1)  # torch threads (1 on an oversubscribed machine: 2 spin against each other)
     seed: int = 0
@@ -111,7 +113,7 @@ def precompute(data_dir: Path, split: str, heatmaps: ImageHeatmaps, out_file: Pa
     if out_file.is_file():
         return out_file
     ds = GroundingDataset(Path(data_dir), split)
-    grids, geo, rel, dist, conf, frame, bits = [], [], [], [], [], [], []
+    grids, geo, colour, rel, dist, conf, frame, bits = [], [], [], [], [], [], [], []
     t0 = time.time()
     n_done = 0
     for si, (_, d, _) in enumerate(ds.by_shard(ground=True)):
@@ -136,6 +138,7 @@ def precompute(data_dir: Path, split: str, heatmaps: ImageHeatmaps, out_file: Pa
                 lifters[f] = len(geo)
                 lifter_objs = {f: lf}
                 geo.append(np.stack([g.floor_visible, np.minimum(g.object_hits, 255)]).astype(np.uint8))
+                colour.append(_colour_grid(lf, d["rgb"][f]))
             lf = lifter_objs[f]
             r, dd, cats = understood[j]
             chans = [lf.lift(instr[k])] + [lf.lift(obj_heat[(f, c)]) for c in cats[:2]]
@@ -152,17 +155,59 @@ def precompute(data_dir: Path, split: str, heatmaps: ImageHeatmaps, out_file: Pa
                   f"ETA {eta:.0f} s", flush=True)
     out_file.parent.mkdir(parents=True, exist_ok=True)
     tmp = out_file.with_name(f".{out_file.name}.tmp.npz")
-    np.savez(tmp, grids=np.stack(grids), geometry=np.stack(geo), relation=np.array(rel, np.int64),
+    np.savez(tmp, grids=np.stack(grids), geometry=np.stack(geo), colour=np.stack(colour),
+             relation=np.array(rel, np.int64),
              distance=np.array(dist, np.float32), confidence=np.array(conf, np.float32),
              frame=np.array(frame, np.int64), ground_bits=np.stack(bits))
     tmp.replace(out_file)
     return out_file
 
 
+def _colour_grid(lifter, rgb: np.ndarray) -> np.ndarray:
+    from mapnav.robomap.ground_stream import lifted_colour
+
+    return np.round(lifted_colour(lifter, rgb) * 255).astype(np.uint8)
+
+
+def ensure_colour(data_dir: Path, split: str, features: Path, progress: bool = True) -> None:
+    """Add the per-frame lifted colours to a features file written before they were stored, visiting the
+    frames in precompute's order (the shards', then each present sample's first frame)."""
+    from mapnav.mapping.ground import Lifter, ViewGeometry
+    from mapnav.robomap.dataset import GroundingDataset
+
+    features = Path(features)
+    with np.load(features, allow_pickle=False) as z:
+        if "colour" in z.files:
+            return
+        arrays = {k: z[k] for k in z.files}
+    ds = GroundingDataset(Path(data_dir), split)
+    colour = []
+    t0 = time.time()
+    for si, (_, d, _) in enumerate(ds.by_shard(ground=True)):
+        seen: set[int] = set()
+        for j in range(len(d["text"])):
+            f = int(d["frame_index"][j])
+            if str(d["relation"][j]) == "absent" or f in seen:
+                continue
+            seen.add(f)
+            lf = Lifter(ViewGeometry(d["depth"][f].astype(np.float32), d["K"][f].astype(np.float64),
+                                     d["T_world_cam"][f].astype(np.float64)))
+            colour.append(_colour_grid(lf, d["rgb"][f]))
+        if progress:
+            el = time.time() - t0
+            print(f"colours {split}: shard {si + 1}/{len(ds.shards)}, {len(colour)} frames, {el:.0f} s, "
+                  f"ETA {el / (si + 1) * (len(ds.shards) - si - 1):.0f} s", flush=True)
+    if len(colour) != len(arrays["geometry"]):
+        raise MapnavError(f"{features}: {len(colour)} frames in {data_dir}, {len(arrays['geometry'])} in the file")
+    tmp = features.with_name(f".{features.name}.tmp.npz")
+    np.savez(tmp, **arrays, colour=np.stack(colour))
+    tmp.replace(features)
+
+
 class StreamData:
     """Precomputed grids as tensors; `batch(idx)` -> the network's inputs and the region labels."""
 
-    def __init__(self, path: Path) -> None:
+    def __init__(self, path: Path, floor_colour: bool = False) -> None:
         from mapnav.robomap.ground_stream import coordinate_channels
 
         with np.load(path, allow_pickle=False) as z:
@@ -171,6 +216,7 @@ class StreamData:
             keep = np.flatnonzero(bits.reshape(len(bits), -1).any(axis=1))
             self.grids = torch.from_numpy(z["grids"][keep])  # uint8 [N, 3, R, C]
             self.geometry = torch.from_numpy(z["geometry"])  # uint8 [F, 2, R, C]
+            self.colour = torch.from_numpy(z["colour"]) if floor_colour else None  # uint8 [F, 3, R, C]
             self.relation = torch.from_numpy(z["relation"][keep])
             self.distance = torch.from_numpy(z["distance"][keep])
             self.confidence = torch.from_numpy(z["confidence"][keep])
@@ -191,10 +237,12 @@ class StreamData:
         g = self.grids[t].float() / 255.0
         geo = self.geometry[self.frame[t]].float()
         geo = torch.stack([geo[:, 0], torch.log1p(geo[:, 1])], dim=1)
-        return torch.cat([g, geo, self.coords.expand(len(t), -1, -1, -1)], dim=1)  # [B, 9, R, C]
+        colour = [] if self.colour is None else [self.colour[self.frame[t]].float() / 255.0]
+        return torch.cat([g, geo, *colour, self.coords.expand(len(t), -1, -1, -1)], dim=1)  # [B, 9 (+3), R, C]
 
 
-def mirrored(x: torch.Tensor, region: torch.Tensor, relation: torch.Tensor, flip: torch.Tensor):
+def mirrored(x: torch.Tensor, region: torch.Tensor, relation: torch.Tensor, flip: torch.Tensor,
+             view_channels: int | None = None):
     """The samples where `flip` is set, seen in a mirror (y -> -y on the grid, which is symmetric about the
     heading): the data channels and the region flip across the columns, the coordinate channels stay (they
     describe the grid), and left_of and right_of trade places. Every other relation means the same mirrored."""
@@ -203,7 +251,7 @@ def mirrored(x: torch.Tensor, region: torch.Tensor, relation: torch.Tensor, flip
     if not bool(flip.any()):
         return x, region, relation
     x, region, relation = x.clone(), region.clone(), relation.clone()
-    data = slice(0, VIEW_CHANNELS)
+    data = slice(0, VIEW_CHANNELS if view_channels is None else view_channels)
     x[flip, data] = x[flip, data].flip(-1)
     region[flip] = region[flip].flip(-1)
     left, right = STREAM_RELATIONS.index("left_of"), STREAM_RELATIONS.index("right_of")
@@ -268,8 +316,12 @@ def train_stream(cfg: StreamTrainConfig, progress: bool = True) -> dict:
     tr_file = precompute(cfg.train_data, "train", heat, out / "features" / "train.npz", progress)
     va_file = precompute(cfg.val_data, "val", heat, out / "features" / "val.npz", progress)
     t_pre = time.time() - t_start
-    train, val = StreamData(tr_file), StreamData(va_file)
-    stream = RelationStream(StreamConfig(width=cfg.width, blocks=cfg.blocks, dilations=tuple(cfg.dilations)))
+    if cfg.floor_colour:
+        ensure_colour(cfg.train_data, "train", tr_file, progress)
+        ensure_colour(cfg.val_data, "val", va_file, progress)
+    train, val = StreamData(tr_file, cfg.floor_colour), StreamData(va_file, cfg.floor_colour)
+    stream = RelationStream(StreamConfig(width=cfg.width, blocks=cfg.blocks, dilations=tuple(cfg.dilations),
+                                         floor_colour=cfg.floor_colour))
     timing = {"step_ms_fp32": _step_ms(stream, train, cfg, False), "step_ms_bf16": _step_ms(stream, train, cfg, True)}
     decay = [p for p in stream.parameters() if p.ndim >= 2]
     rest = [p for p in stream.parameters() if p.ndim < 2]
@@ -286,7 +338,8 @@ def train_stream(cfg: StreamTrainConfig, progress: bool = True) -> dict:
         idx = rng.integers(0, len(train), cfg.batch_size)
         x, region, rel = train.inputs(idx), train.regions(idx), train.relation[idx].clone()
         if cfg.mirror_rate > 0:
-            x, region, rel = mirrored(x, region, rel, torch.from_numpy(rng.random(len(idx)) < cfg.mirror_rate))
+            x, region, rel = mirrored(x, region, rel, torch.from_numpy(rng.random(len(idx)) < cfg.mirror_rate),
+                                      stream.config.view_channels)
         rel[torch.from_numpy(rng.random(len(idx)) < cfg.unknown_rate)] = UNKNOWN_INDEX
         stream.train()
         with torch.autocast("cpu", dtype=torch.bfloat16, enabled=cfg.bf16):

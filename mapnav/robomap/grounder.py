@@ -248,13 +248,13 @@ class RobomapGrounder(Grounder):
         return self.stream is not None
 
     def ground_from_heatmaps(self, lifter, instruction_heat: np.ndarray, spec, object_heat,
-                             confidence: float | None = None) -> np.ndarray:
+                             confidence: float | None = None, rgb: np.ndarray | None = None) -> np.ndarray:
         """float32 [rows, cols]: the ground heatmap of one view from its image heatmaps (instruction_heat
-        at the view's size; object_heat(category) -> that object's): the relation stream's, peaking at
-        `confidence` (None: the instruction heatmap's peak)."""
+        at the view's size; object_heat(category) -> that object's; rgb the view's image): the relation
+        stream's, peaking at `confidence` (None: the instruction heatmap's peak)."""
         from mapnav.robomap.ground_stream import stream_ground
 
-        return stream_ground(self.stream, lifter, instruction_heat, spec, object_heat, confidence)
+        return stream_ground(self.stream, lifter, instruction_heat, spec, object_heat, confidence, rgb=rgb)
 
     def predict_ground(self, view, instruction: str) -> GroundHeatmap | None:
         """The goal region on the view's ground grid (robot frame), with an opinion on the floor in the
@@ -270,7 +270,7 @@ class RobomapGrounder(Grounder):
         heat = self.predict(view, instruction)
         values = self.ground_from_heatmaps(lifter, heat.values, self.spec_for(instruction),
                                            lambda cat: _resize_back(self.heatmap_224(view.rgb, object_text(cat)), hw),
-                                           heat.confidence)
+                                           heat.confidence, rgb=view.rgb)
         g = lifter.grid
         return GroundHeatmap(values=values, cell_size=g.cell_size, x_min=g.x_min, y_min=g.y_min,
                              T_world_ground=lifter.T_world_ground, support=lifter.in_view())

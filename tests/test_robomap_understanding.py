@@ -205,13 +205,13 @@ def test_shipped_conditioning_was_chosen_on_val_and_holds_its_refusal_bounds():
     assert scores[f"{cond['chosen']:g}"] > scores["as_worded"]
     assert cond["calibration"]["calibration_false_refusal"] <= 0.10
     assert cond["calibration"]["calibration_refusal_accuracy"] >= 0.90
-    assert g.refuse_threshold == cond["refuse_threshold"]
+    assert g.peak_refuse_threshold == cond["refuse_threshold"]  # the image peak's; robomap's own is calibrated
     assert g.conditioning_text("the near side of the bench") == "go in front of the bench"
     assert g.conditioning_text("go to the grand piano") == "go to the grand piano"  # absent: the words as said
     plain = RobomapGrounder(conditioning=False)
     assert plain.conditioning is None and plain.conditioning_text("the near side of the bench") == (
         "the near side of the bench")
-    assert plain.refuse_threshold == plain.checkpoint["meta"]["refuse_threshold"]
+    assert plain.peak_refuse_threshold == plain.checkpoint["meta"]["refuse_threshold"]
 
 
 def test_oracle_understands_its_spec():

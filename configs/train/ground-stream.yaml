@@ -5,8 +5,9 @@
 #   mapnav train configs/train/ground-stream.yaml
 #   python -m mapnav.robomap.model pin mapnav/robomap/weights/robomap-ground-stream.safetensors
 # Precomputes the image model's lifted heatmaps once (OUT/features), then trains the grid network on them;
-# the best val checkpoint is written to `ship`. Choices made on val (see the model card): 1,000 steps
-# (best at 750), mirror_rate 0 (flipping half of each batch left-right scored the same on val).
+# the best val checkpoint is written to `ship`. Choices made on val (see the model card): 1,000 steps,
+# mirror_rate 0 (flipping half of each batch left-right scored the same on val), floor_colour (the view's
+# colours lifted onto the grid: 0.919 against 0.905 on a second val set, along 0.679 against 0.634).
 kind: ground_stream
 train_data: data/geometry-stream/train
 val_data: data/geometry-stream/val
@@ -18,6 +19,7 @@ lr: 2.0e-3
 warmup_steps: 100
 unknown_rate: 0.15
 mirror_rate: 0.0
+floor_colour: true
 bf16: true
 threads: 1
 seed: 0

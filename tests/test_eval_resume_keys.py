@@ -85,3 +85,26 @@ def test_resume_checks_weights_and_episode_content_and_fresh_starts_over(tmp_pat
     assert new["grounder"] == "oracle" and new["instruction"] == "drive to the grand piano"
     assert new["episode_sha256"] == episode_sha256(load_suite(str(edited)).episodes[0], 30.0)
     assert set(summary["grounders"]) == {"oracle"} and summary["ran"] == 1
+
+
+def test_the_weights_fingerprint_covers_every_file_the_grounder_decides_with(tmp_path):
+    """robomap decides with its image checkpoint, text side, ground stream and confidence calibration:
+    a change to any of them is another fingerprint (rows from before do not resume); the image-only
+    grounders read the checkpoint and the text side."""
+    import shutil
+
+    from mapnav.robomap.grounder import SHIPPED_WEIGHTS, grounder_files
+
+    assert set(grounder_files("robomap")) == {"image", "text_side", "stream", "stream_config", "confidence"}
+    assert set(grounder_files("robomap-image")) == set(grounder_files("point")) == {"image", "text_side"}
+    copy = tmp_path / "w.safetensors"
+    shutil.copyfile(SHIPPED_WEIGHTS, copy)
+    assert weights_sha256("robomap", copy) == weights_sha256("robomap", None)
+    assert weights_sha256("robomap", None) != weights_sha256("robomap-image", None)
+    with copy.open("r+b") as fh:
+        fh.seek(-1, 2)
+        last = fh.read(1)
+        fh.seek(-1, 2)
+        fh.write(bytes([last[0] ^ 1]))
+    assert weights_sha256("robomap", copy) != weights_sha256("robomap", None)
+    assert weights_sha256("oracle", None) is None

@@ -1,7 +1,8 @@
 """What a finished row in an eval results file stands for, so a re-run resumes only like with like.
 
-A row is keyed on (grounder, episode id) and carries two fingerprints: `weights_sha256`, the sha256 of
-the checkpoint a learned grounder ran with (None for the oracle), and `episode_sha256`, a hash of the
+A row is keyed on (grounder, episode id) and carries two fingerprints: `weights_sha256`, a fingerprint of
+the files a learned grounder ran with (its checkpoint, text side, ground stream and confidence
+calibration; None for the oracle), and `episode_sha256`, a hash of the
 episode's content (world, seed, start, instruction, goal, expect and its time limit). A re-run into
 the same results directory skips a (grounder, id) only when both fingerprints match; any row that
 does not match (other weights, another --config navigation config (rows run with one carry
@@ -19,7 +20,7 @@ from pathlib import Path
 from mapnav.episodes.suite import Episode, Suite
 from mapnav.errors import MapnavError
 
-LEARNED_GROUNDERS = ("robomap", "point")  # they read a checkpoint; the oracle reads the simulator
+LEARNED_GROUNDERS = ("robomap", "robomap-image", "point", "composed")  # they read checkpoints; the oracle reads the simulator
 
 
 def episode_sha256(episode: Episode, time_limit_s: float) -> str:
@@ -38,14 +39,16 @@ def file_sha256(path: Path) -> str:
 
 
 def weights_sha256(grounder: str, weights: Path | None) -> str | None:
-    """sha256 of the checkpoint `grounder` runs with (the shipped one unless `weights`); None for the oracle."""
+    """A fingerprint of every file `grounder` decides with (the image checkpoint, the shipped one unless
+    `weights`, and the shipped text side, ground stream and confidence calibration it reads): the sha256
+    of their sha256s by role; None for the oracle."""
     if grounder not in LEARNED_GROUNDERS:
         return None
-    if weights is None:
-        from mapnav.robomap.grounder import SHIPPED_WEIGHTS
+    from mapnav.robomap.grounder import grounder_files
 
-        weights = SHIPPED_WEIGHTS
-    return file_sha256(weights)
+    files = grounder_files(grounder, weights)
+    lines = "".join(f"{role} {file_sha256(path)}\n" for role, path in sorted(files.items()))
+    return hashlib.sha256(lines.encode()).hexdigest()
 
 
 def nav_sha256(nav) -> str | None:

@@ -39,6 +39,21 @@ HEATMAP_CACHE = 8  # image heatmaps kept per grounder: one frame's instruction a
 OBJECT_TEMPLATE = "go to the {noun}"  # a TRAIN template: what the image model is asked to find an object by
 
 
+def grounder_files(name: str, weights: Path | str | None = None) -> dict[str, Path]:
+    """The files a learned grounder decides with, by role: the image checkpoint (`weights`, else the
+    shipped one), the text side, and for robomap its ground stream and confidence calibration (the ones
+    present)."""
+    from mapnav.robomap.confidence import SHIPPED_CONFIDENCE
+    from mapnav.robomap.ground_stream import SHIPPED_STREAM
+    from mapnav.robomap.understanding import SHIPPED_TEXT
+
+    files = {"image": Path(weights) if weights is not None else SHIPPED_WEIGHTS, "text_side": SHIPPED_TEXT}
+    if name == "robomap":
+        files.update(stream=SHIPPED_STREAM, stream_config=SHIPPED_STREAM.with_suffix(".json"),
+                     confidence=SHIPPED_CONFIDENCE)
+    return {role: path for role, path in files.items() if path.is_file()}
+
+
 def object_text(category: str) -> str:
     """The instruction the image model is asked for an object's heatmap with."""
     return OBJECT_TEMPLATE.format(noun=CATEGORIES[category].noun)

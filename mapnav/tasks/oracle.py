@@ -15,7 +15,7 @@ import numpy as np
 from mapnav.errors import MapnavError
 from mapnav.geometry import Pose2D
 from mapnav.grounding import (
-    Grounder, Heatmap, Understanding, View, as_view, register_grounder, validate_instruction,
+    Grounder, GroundHeatmap, Heatmap, Understanding, View, as_view, register_grounder, validate_instruction,
 )
 from mapnav.tasks.synthesis import mask_heatmap
 from mapnav.sim.frame import Frame
@@ -31,7 +31,8 @@ ORACLE_SIGMA = 1.5  # pixels of fall-off outside the region mask
 
 @register_grounder("oracle")
 class OracleGrounder(Grounder):
-    """Heatmap = mask_heatmap(region_mask(region of the spec, latest frame), ORACLE_SIGMA); all zeros = refusal.
+    """Heatmap = mask_heatmap(region_mask(region of the spec, latest frame), ORACLE_SIGMA); ground heatmap =
+    the region's cells in the camera's view; nothing in view = refusal.
 
     The fall-off is 1.5 px, not the training targets' 6: a wider tail leaks across depth edges (a shelf
     top seen over a partition paints the floor in front of the partition at 0.5), and the oracle is
@@ -73,12 +74,36 @@ class OracleGrounder(Grounder):
         return self._regions[key]
 
     def predict(self, view: View, instruction: str) -> Heatmap:
-        """view.rgb: uint8 [H, W, 3] (only its size is used); returns float32 [H, W] in [0, 1]."""
+        """view.rgb: uint8 [H, W, 3] (only its size is used); returns float32 [H, W] in [0, 1]. Its
+        confidence is 1 when the region's floor lies in the camera's view, seen or hidden (else the
+        image mask's peak), as its ground heatmap says."""
         region = self.region_for(instruction)
-        mask = region_mask(region, self.frame_source())  # bool [Hf, Wf] in the frame's pixels
+        frame = self.frame_source()
+        mask = region_mask(region, frame)  # bool [Hf, Wf] in the frame's pixels
         h, w = np.asarray(as_view(view).rgb).shape[:2]
         if mask.shape != (h, w):
             import cv2
 
             mask = cv2.resize(mask.astype(np.uint8), (w, h), interpolation=cv2.INTER_NEAREST).astype(bool)
-        return Heatmap(mask_heatmap(mask, ORACLE_SIGMA))
+        in_view = bool(self._ground(frame, region)[0].any())
+        return Heatmap(mask_heatmap(mask, ORACLE_SIGMA), calibrated_confidence=1.0 if in_view else None)
+
+    def predict_ground(self, view: View, instruction: str) -> GroundHeatmap | None:
+        """The spec's region on the view's ground grid where the camera's view covers the floor, seen or
+        hidden behind something (the ceiling of a ground-plane grounder); None without depth."""
+        view = as_view(view)
+        if view.depth is None:
+            return None
+        cells, lifter = self._ground(view, self.region_for(instruction))
+        g = lifter.grid
+        return GroundHeatmap(values=cells.astype(np.float32), cell_size=g.cell_size, x_min=g.x_min, y_min=g.y_min,
+                             T_world_ground=lifter.T_world_ground, support=lifter.in_view())
+
+    @staticmethod
+    def _ground(view: View, region: Region):
+        """(bool [rows, cols] region cells in the camera's view, the view's Lifter)."""
+        from mapnav.mapping.ground import Lifter, ViewGeometry, rasterise
+
+        lifter = Lifter(ViewGeometry(np.asarray(view.depth, np.float32), np.asarray(view.K, np.float64),
+                                     np.asarray(view.T_world_cam, np.float64)))
+        return rasterise(region.geometry, lifter.T_world_ground) & lifter.in_view(), lifter

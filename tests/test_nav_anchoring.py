@@ -117,6 +117,7 @@ def test_a_closer_look_does_not_move_a_frozen_goal_to_where_it_was_looked_from()
     look-around's other directions) gets a closer look; the views on the way, re-grounded from where the
     robot is then, are sure (1.0) but measure 4 m from there. The goal keeps the start views' meaning: the
     robot ends in the region seen from the start."""
+    import dataclasses
     import math
 
     from mapnav.geometry import wrap_angle
@@ -124,13 +125,19 @@ def test_a_closer_look_does_not_move_a_frozen_goal_to_where_it_was_looked_from()
     from mapnav.grounding import Heatmap
 
     class SureOnceMoved(CurrentViewOracle):
-        def predict(self, view, instruction):
-            heat = super().predict(view, instruction)
+        def _sureness(self) -> float:
             pose = self.env.pose
             if abs(wrap_angle(pose.yaw - self.start.yaw)) > 0.5:
-                return Heatmap(heat.values * 0.0)
-            moved = math.hypot(pose.x - self.start.x, pose.y - self.start.y)
-            return Heatmap(heat.values * (1.0 if moved >= 1.5 else 0.5))
+                return 0.0
+            return 1.0 if math.hypot(pose.x - self.start.x, pose.y - self.start.y) >= 1.5 else 0.5
+
+        def predict(self, view, instruction):
+            heat = super().predict(view, instruction)
+            return Heatmap(heat.values * self._sureness(), calibrated_confidence=heat.confidence * self._sureness())
+
+        def predict_ground(self, view, instruction):
+            ground = super().predict_ground(view, instruction)
+            return None if ground is None else dataclasses.replace(ground, values=ground.values * self._sureness())
 
     world_name, start, instruction = CASES["along"]
     spec = parse(instruction)

@@ -57,9 +57,11 @@ def register(app: typer.Typer) -> None:
 
         if config_kind(config) == "confidence":
             from mapnav.robomap.confidence import calibrate, load_confidence_config
+            from mapnav.robomap.grounder import RobomapGrounder
 
             ccfg = load_confidence_config(config, out=out)
-            doc = calibrate(ccfg)
+            grounder = RobomapGrounder(threads=ccfg.threads, ground_stream=False, calibrated=False)
+            doc = calibrate(ccfg, grounder)
             typer.echo(json.dumps({"out": str(ccfg.out), "calibration": doc["calibration"], "val": doc["val"],
                                    "val_instruction_peak_alone": doc["val_instruction_peak_alone"]}))
             return

@@ -164,15 +164,11 @@ def collect(grounder, data_dir: Path, progress: bool = True) -> list[tuple[bool,
     return rows
 
 
-def calibrate(cfg: ConfidenceConfig, progress: bool = True) -> dict[str, Any]:
-    """Fit the calibration on cfg.val_data with the shipped image model and text side; write cfg.out."""
-    import torch
-
+def calibrate(cfg: ConfidenceConfig, g, progress: bool = True) -> dict[str, Any]:
+    """Fit the calibration on cfg.val_data through `g` (a RobomapGrounder built with calibrated=False:
+    its peaks and understanding, and the files it records in `provenance()`); write cfg.out."""
     from mapnav.grounding import UNKNOWN
-    from mapnav.robomap.grounder import RobomapGrounder
 
-    torch.set_num_threads(cfg.threads)
-    g = RobomapGrounder(threads=cfg.threads, ground_stream=False, calibrated=False)
     rows = [r for d in cfg.val_data for r in collect(g, d, progress)]
     cal, figures = fit_calibration([(p, evidence(peak, pres), u) for p, peak, pres, u in rows], cfg.bound,
                                    cfg.min_understanding)

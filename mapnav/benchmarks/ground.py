@@ -93,18 +93,18 @@ def robomap_rows(base, composed=None) -> dict[str, tuple[GroundFn, float]]:
         v, u = np.unravel_index(int(np.argmax(h)), h.shape)
         return sample.lifter.lift(point_heatmap(np.array([[u + 0.5, v + 0.5]]), h.shape) * float(h.max()))
 
-    def reasoned(g, calibrated: bool):
+    def reasoned(g):
         def run(sample, text):
-            confidence = predicted(sample, text).confidence if calibrated else None
             return g.ground_from_heatmaps(sample.lifter, heat(sample, text), g.spec_for(text),
-                                          lambda cat: heat(sample, object_text(cat)), confidence, rgb=sample.rgb)
+                                          lambda cat: heat(sample, object_text(cat)), predicted(sample, text).confidence,
+                                          rgb=sample.rgb)
         return run
 
     peak_threshold = base.peak_refuse_threshold  # the rows whose height is the image heatmap's peak
-    rows = {"robomap": (reasoned(base, True), base.refuse_threshold) if base.offers_ground else (lifted, peak_threshold),
+    rows = {"robomap": (reasoned(base), base.refuse_threshold) if base.offers_ground else (lifted, peak_threshold),
             "robomap-image": (lifted, peak_threshold), "point": (point, peak_threshold)}
     if composed is not None:
-        rows["composed"] = (reasoned(composed, False), composed.refuse_threshold)
+        rows["composed"] = (reasoned(composed), composed.refuse_threshold)  # its height is always its own peak
     return rows
 
 

@@ -49,6 +49,14 @@ def referent_presence(spec, object_peak: Callable[[str], float]) -> float | None
     return min(seen)
 
 
+def relation_key(understood, min_understanding: float) -> str | None:
+    """The understood relation when the text side is at least min_understanding sure of it (not absent)."""
+    rel = understood.relation
+    if rel is None or rel == "absent" or understood.confidence < min_understanding:
+        return None
+    return rel
+
+
 def evidence(instruction_peak: float, presence: float | None) -> float:
     """What the goal's confidence is made of, before calibration."""
     return float(instruction_peak) if presence is None else max(float(instruction_peak), float(presence))
@@ -66,10 +74,7 @@ class ConfidenceCalibration(BaseModel):
 
     def relation_key(self, understood) -> str | None:
         """The relation whose scale applies: the understood one when the text side is sure of it."""
-        rel = understood.relation
-        if rel is None or rel == "absent" or understood.confidence < self.min_understanding:
-            return None
-        return rel
+        return relation_key(understood, self.min_understanding)
 
     def confidence(self, raw: float, understood) -> float:
         """Calibrated confidence in [0, 1]: a relation's own threshold maps onto `refuse_threshold`."""
@@ -92,10 +97,9 @@ def fit_calibration(samples: Iterable[tuple[bool, float, Any]], bound: float = 0
         from mapnav.errors import MapnavError
 
         raise MapnavError("confidence calibration: the val data holds no present target")
-    probe = ConfidenceCalibration(refuse_threshold=0.5, min_understanding=min_understanding, bound=bound)
     by_rel: dict[str, list[float]] = defaultdict(list)
     for e, u in present:
-        by_rel[probe.relation_key(u) or ""].append(e)
+        by_rel[relation_key(u, min_understanding) or ""].append(e)
     quantile = {k: float(np.quantile(v, bound)) for k, v in by_rel.items() if k and len(v) >= MIN_RELATION_SAMPLES}
     # One pass over all present targets. Re-fitting the threshold without the relations that got a scale
     # of their own climbs, relation by relation, to the most confident one's quantile: on val that gave
@@ -204,5 +208,5 @@ def load_calibration(path: Path, provenance: dict[str, str]) -> ConfidenceCalibr
     return ConfidenceCalibration.model_validate(doc["calibration"])
 
 
-__all__ = ["CONFIDENCE_FORMAT", "ConfidenceCalibration", "ConfidenceConfig", "SHIPPED_CONFIDENCE", "calibrate",
+__all__ = ["CONFIDENCE_FORMAT", "ConfidenceCalibration", "ConfidenceConfig", "SHIPPED_CONFIDENCE", "calibrate", "relation_key",
            "evidence", "fit_calibration", "load_calibration", "referent_presence", "val_figures"]

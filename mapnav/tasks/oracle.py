@@ -51,6 +51,7 @@ class OracleGrounder(Grounder):
         self.frame_source = frame_source
         self.spec = spec
         self._regions: dict[str, Region] = {}  # spec JSON -> region
+        self._last_ground: tuple | None = None  # (depth array, region, (cells, lifter)) of the latest view
 
     def spec_for(self, instruction: str) -> GoalSpec:
         if self.spec is not None:
@@ -99,11 +100,16 @@ class OracleGrounder(Grounder):
         return GroundHeatmap(values=cells.astype(np.float32), cell_size=g.cell_size, x_min=g.x_min, y_min=g.y_min,
                              T_world_ground=lifter.T_world_ground, support=lifter.in_view())
 
-    @staticmethod
-    def _ground(view: View, region: Region):
-        """(bool [rows, cols] region cells in the camera's view, the view's Lifter)."""
+    def _ground(self, view: View, region: Region):
+        """(bool [rows, cols] region cells in the camera's view, the view's Lifter); the navigator's
+        predict and predict_ground of one frame share one computation."""
         from mapnav.mapping.ground import Lifter, ViewGeometry, rasterise
 
+        last = self._last_ground
+        if last is not None and last[0] is view.depth and last[1] is region:
+            return last[2]
         lifter = Lifter(ViewGeometry(np.asarray(view.depth, np.float32), np.asarray(view.K, np.float64),
                                      np.asarray(view.T_world_cam, np.float64)))
-        return rasterise(region.geometry, lifter.T_world_ground) & lifter.in_view(), lifter
+        result = rasterise(region.geometry, lifter.T_world_ground) & lifter.in_view(), lifter
+        self._last_ground = (view.depth, region, result)
+        return result

@@ -42,8 +42,24 @@ IN_CHANNELS = VIEW_CHANNELS + 4  # x, y, cos bearing, sin bearing
 STREAM_FORMAT = "mapnav-ground-stream"
 SHIPPED_STREAM = Path(__file__).parent / "weights" / "robomap-ground-stream.safetensors"
 # Inference under bf16 autocast on channels_last inputs, the precision the shipped stream was trained
-# and chosen on val in (configs/train/ground-stream.yaml, bf16: true); 1.8x faster than fp32 here.
+# and chosen on val in (configs/train/ground-stream.yaml, bf16: true), where the CPU computes bf16 itself
+# (AMX or AVX512-BF16: 1.8x faster than fp32 there); elsewhere fp32, since without those units oneDNN
+# emulates bf16: on an AVX2-only EPYC one stream forward took 140 ms in bf16 against 17.5 ms in fp32
+# (1 thread), and the ground regression figures are the same in both (peak-in-region 0.951, refusal
+# accuracy 0.963, false refusals 0.049 on its 149 samples).
 INFERENCE_BF16 = True
+
+
+@lru_cache(maxsize=1)
+def native_bf16() -> bool:
+    """Whether this CPU has bf16 arithmetic units (AMX tiles or AVX512-BF16) that oneDNN uses."""
+    checks = [getattr(torch.cpu, name, None) for name in ("_is_amx_tile_supported", "_is_avx512_bf16_supported")]
+    return any(bool(check()) for check in checks if check is not None)
+
+
+def inference_bf16() -> bool:
+    """The stream's inference precision here: bf16 autocast when INFERENCE_BF16 and the CPU computes bf16."""
+    return INFERENCE_BF16 and native_bf16()
 
 
 @dataclass(frozen=True)
@@ -230,7 +246,7 @@ def stream_ground(stream: RelationStream, lifter: Lifter, instruction_heat: np.n
     """float32 [rows, cols]: the stream's ground heatmap for one view, from its image heatmaps of the
     instruction and of the spec's named objects (object_heat(category) -> that image heatmap), peaking
     at `confidence` (None: the instruction heatmap's peak); spec None (words nobody read) conditions on
-    "unknown" with no named objects. bf16 None: INFERENCE_BF16. rgb: the view's image (a stream with
+    "unknown" with no named objects. bf16 None: inference_bf16(). rgb: the view's image (a stream with
     floor_colour needs it)."""
     if stream.config.floor_colour and rgb is None:
         raise ValueError("this ground stream reads the view's colours: pass rgb")
@@ -238,7 +254,7 @@ def stream_ground(stream: RelationStream, lifter: Lifter, instruction_heat: np.n
                       rgb if stream.config.floor_colour else None)
     rel = relation_index(None if spec is None else spec.relation)
     dist = float(spec.distance or 0.0) if spec is not None else 0.0
-    bf16 = INFERENCE_BF16 if bf16 is None else bf16
+    bf16 = inference_bf16() if bf16 is None else bf16
     with torch.inference_mode():
         x = torch.from_numpy(x)[None].contiguous(memory_format=torch.channels_last)  # [1, C, rows, cols]
         with torch.autocast("cpu", dtype=torch.bfloat16, enabled=bf16):
@@ -249,5 +265,5 @@ def stream_ground(stream: RelationStream, lifter: Lifter, instruction_heat: np.n
 
 
 __all__ = ["COLOUR_CHANNELS", "IN_CHANNELS", "VIEW_CHANNELS", "lifted_colour", "RelationStream", "STREAM_RELATIONS", "StreamConfig", "coordinate_channels",
-           "ground_values", "load_stream", "region_loss", "relation_index", "save_stream", "stream_categories", "stream_ground",
+           "ground_values", "inference_bf16", "load_stream", "native_bf16", "region_loss", "relation_index", "save_stream", "stream_categories", "stream_ground",
            "stream_inputs"]

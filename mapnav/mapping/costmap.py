@@ -21,7 +21,8 @@ Obstacle layer (per cell: unknown / free / lethal), Nav2's obstacle-layer rules 
 Inflation, exactly Nav2's: lethal 254 at obstacle cells, 253 within r = `inscribed_radius` +
 `footprint_padding`, beyond it `floor(252 * exp(-cost_scaling_factor * (d - r)))` up to `inflation_radius`, 0 beyond;
 d is the Euclidean distance between cell centres (OpenCV's exact distance transform). Unknown cells stay
-255 unless inflated to >= 253 (Nav2's rule). Only the window an update touched is re-inflated.
+255 unless inflated to >= 253 (Nav2's rule). Only the box of the cells whose state an update changed is
+re-inflated (grown by the inflation radius), as Nav2's layers report bounds.
 
 Affordance fusion: an observation-weighted average per cell,
     affordance = sum_k w_k * h_k / (prior_weight + sum_k w_k),
@@ -372,8 +373,8 @@ class CostMap:
         instead of projecting `heatmap`.
         Returns the touched window (rows, cols) of the obstacle layer.
         """
-        window = self._update_obstacles(frame)
-        self._reinflate(window)
+        window, changed = self._update_obstacles(frame)
+        self._reinflate(changed)
         if ground is not None:
             self.fuse_ground(ground)
         elif heatmap is not None:
@@ -399,7 +400,8 @@ class CostMap:
         ij = ij[near]
         return ij[self.in_bounds(ij)]
 
-    def _update_obstacles(self, frame: Frame) -> tuple[slice, slice]:
+    def _update_obstacles(self, frame: Frame) -> tuple[tuple[slice, slice], tuple[slice, slice]]:
+        """Mark and clear one frame's rays; returns (the touched window, the box of the cells it changed)."""
         cfg, res = self.config, self.resolution
         h, w = frame.shape
         s = cfg.ray_stride
@@ -461,8 +463,17 @@ class CostMap:
         free_ij = free_ij[self.in_bounds(free_ij)]
         occ_ij = self.world_to_cell(rays.xyz_hit[obstacle, :2])
         occ_ij = occ_ij[self.in_bounds(occ_ij)]
+        was_free = self.occupancy[free_ij[:, 0], free_ij[:, 1]]  # the states before this frame's writes
+        was_occ = self.occupancy[occ_ij[:, 0], occ_ij[:, 1]]
         self.occupancy[free_ij[:, 0], free_ij[:, 1]] = CELL_FREE
         self.occupancy[occ_ij[:, 0], occ_ij[:, 1]] = CELL_OCCUPIED
+        # The cells whose state this frame changed (most of a view repeats the last one): only around them
+        # can a cost change (Nav2's bounded update), so only their box is re-inflated.
+        changed = np.concatenate([free_ij[was_free != self.occupancy[free_ij[:, 0], free_ij[:, 1]]],
+                                  occ_ij[was_occ != self.occupancy[occ_ij[:, 0], occ_ij[:, 1]]]])
+        changed_window = (slice(0, 0), slice(0, 0)) if len(changed) == 0 else (
+            slice(int(changed[:, 0].min()), int(changed[:, 0].max()) + 1),
+            slice(int(changed[:, 1].min()), int(changed[:, 1].max()) + 1))
         # Touched window: everything lies within the longest trace or max_range of the camera, or
         # in the robot's footprint.
         reach = max(float(iv_end.max()) if len(iv_end) else 0.0, cfg.max_range if obstacle.any() else 0.0)
@@ -471,8 +482,8 @@ class CostMap:
         lo = np.maximum(self.world_to_cell(lo_xy), 0)
         hi = np.minimum(self.world_to_cell(hi_xy) + 1, self.shape)
         if (hi <= lo).any():
-            return (slice(0, 0), slice(0, 0))
-        return (slice(int(lo[0]), int(hi[0])), slice(int(lo[1]), int(hi[1])))
+            return (slice(0, 0), slice(0, 0)), changed_window
+        return (slice(int(lo[0]), int(hi[0])), slice(int(lo[1]), int(hi[1]))), changed_window
 
     def _reinflate(self, window: tuple[slice, slice]) -> None:
         """Recompute distances and costs for cells within inflation_radius of `window`."""
@@ -493,7 +504,13 @@ class CostMap:
         src = np.where(occ == CELL_OCCUPIED, 0, 255).astype(np.uint8)
         if (src == 0).any():
             dist = cv2.distanceTransform(src, cv2.DIST_L2, cv2.DIST_MASK_PRECISE)  # cells, float32
-            dist = dist[r0 - R0 : r1 - R0, c0 - C0 : c1 - C0].astype(np.float64) * self.resolution
+            dist = dist[r0 - R0 : r1 - R0, c0 - C0 : c1 - C0]
+            # The distance between cell centres is sqrt of a whole number of cells squared: take float32's
+            # sqrt of it. OpenCV's precise transform gives exactly that on large images (the windows of a
+            # whole view) but is up to 1 ulp off on small ones (a box around a few changed cells), and the
+            # result must not depend on the window it was computed in.
+            dist = np.sqrt(np.rint(np.square(dist, dtype=np.float64)).astype(np.float32))
+            dist = dist.astype(np.float64) * self.resolution
         else:
             dist = np.full((r1 - r0, c1 - c0), np.inf)
         self.obstacle_distance_m[r0:r1, c0:c1] = dist

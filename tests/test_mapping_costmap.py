@@ -257,3 +257,17 @@ def test_dense_projection_covers_far_floor_cells_and_not_the_shadow_behind_a_box
     i, j = cm.world_to_cell((6.4, 3.5))  # behind the box as seen from the camera
     assert cm.affordance_weight[i, j] == 0
     assert np.isclose(cm.affordance[cm.affordance_weight > 0], 0.5).all()
+
+
+def test_bounded_updates_give_the_costs_of_a_whole_grid_reinflation():
+    """An update re-inflates only around the cells it changed: after frames that add, move and remove
+    boxes, the costs (and the distances the follower reads, capped at the inflation radius) are those
+    of re-inflating the whole grid."""
+    cm = CostMap((-2.0, -4.0), (10.0, 8.0))
+    for pose, boxes in ((Pose2D(0.0, 0.0, 0.0), [BOX]), (Pose2D(0.3, 0.1, 0.2), [BOX, (3.0, -1.5, 0.0, 3.4, -1.1, 0.8)]),
+                        (Pose2D(0.3, 0.1, 0.2), [(3.0, -1.5, 0.0, 3.4, -1.1, 0.8)]), (Pose2D(0.5, 0.0, -0.3), [])):
+        cm.update(make_frame(pose, boxes=boxes))
+    cost, dist = cm.cost.copy(), np.minimum(cm.obstacle_distance_m, cm.config.inflation_radius)
+    cm._reinflate((slice(0, cm.height), slice(0, cm.width)))
+    assert np.array_equal(cost, cm.cost)
+    assert np.array_equal(dist, np.minimum(cm.obstacle_distance_m, cm.config.inflation_radius))

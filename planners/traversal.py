@@ -43,31 +43,64 @@ def _walk(costmap: GridCostmap, ax: float, ay: float, bx: float, by: float, want
         si, tdy, tmy = -1, -1.0 / dy, (gy - i) / -dy
     else:
         si, tdy, tmy = 0, _INF, _INF
+    # Two loops, one without the cost integral (the planners' feasibility checks, most calls) and one with
+    # it, each testing the nearer crossing first; `row` is i * w kept up to date. The same steps and the same
+    # floating-point operations in the same order as one loop with `if want_cost` inside: only faster.
+    row, srow = i * w, si * w
+    if not want_cost:
+        while True:
+            if i < 0 or i >= h or j < 0 or j >= w or not trav[cells[row + j]]:
+                return _INF
+            if tmx < tmy:
+                if tmx >= 1.0:
+                    return 0.0
+                j += sj
+                tmx += tdx
+            elif tmy < tmx:
+                if tmy >= 1.0:
+                    return 0.0
+                i += si
+                row += srow
+                tmy += tdy
+            else:  # exactly through a corner: go diagonal, touching neither side cell
+                if tmy >= 1.0:
+                    return 0.0
+                j += sj
+                i += si
+                row += srow
+                tmx += tdx
+                tmy += tdy
     total = 0.0
     t_prev = 0.0
     while True:
         if i < 0 or i >= h or j < 0 or j >= w:
             return _INF
-        c = cells[i * w + j]
+        c = cells[row + j]
         if not trav[c]:
             return _INF
-        t_next = tmx if tmx < tmy else tmy
-        if t_next >= 1.0:
-            if want_cost:
-                total += (1.0 - t_prev) * length * norm[c]
-            return total
-        if want_cost:
-            total += (t_next - t_prev) * length * norm[c]
-        t_prev = t_next
         if tmx < tmy:
+            if tmx >= 1.0:
+                return total + (1.0 - t_prev) * length * norm[c]
+            total += (tmx - t_prev) * length * norm[c]
+            t_prev = tmx
             j += sj
             tmx += tdx
         elif tmy < tmx:
+            if tmy >= 1.0:
+                return total + (1.0 - t_prev) * length * norm[c]
+            total += (tmy - t_prev) * length * norm[c]
+            t_prev = tmy
             i += si
+            row += srow
             tmy += tdy
         else:  # exactly through a corner: go diagonal, touching neither side cell
+            if tmy >= 1.0:
+                return total + (1.0 - t_prev) * length * norm[c]
+            total += (tmy - t_prev) * length * norm[c]
+            t_prev = tmy
             j += sj
             i += si
+            row += srow
             tmx += tdx
             tmy += tdy
 

@@ -185,6 +185,13 @@ class CostMap:
         ij = np.asarray(ij_grid)
         return (ij[..., 0] >= 0) & (ij[..., 0] < self.height) & (ij[..., 1] >= 0) & (ij[..., 1] < self.width)
 
+    def _on_map(self, ij: np.ndarray) -> np.ndarray:
+        """The rows of ij int [N, 2] that lie on the map, in order: `ij` itself when all its values lie in
+        [0, min(H, W)) (a view away from the map's edge: two reductions instead of a mask and a copy)."""
+        if len(ij) == 0 or (int(ij.min()) >= 0 and int(ij.max()) < min(self.shape)):
+            return ij
+        return ij[self.in_bounds(ij)]
+
     # ---- layers --------------------------------------------------------------------------------
 
     @property
@@ -460,17 +467,16 @@ class CostMap:
             self.world_to_cell(rays.xy_ground[floor_hit]),
             self._disc_cells(robot_xy, cfg.footprint_clear_radius),
         ])
-        free_ij = free_ij[self.in_bounds(free_ij)]
-        occ_ij = self.world_to_cell(rays.xyz_hit[obstacle, :2])
-        occ_ij = occ_ij[self.in_bounds(occ_ij)]
-        was_free = self.occupancy[free_ij[:, 0], free_ij[:, 1]]  # the states before this frame's writes
-        was_occ = self.occupancy[occ_ij[:, 0], occ_ij[:, 1]]
-        self.occupancy[free_ij[:, 0], free_ij[:, 1]] = CELL_FREE
-        self.occupancy[occ_ij[:, 0], occ_ij[:, 1]] = CELL_OCCUPIED
+        free_ij = self._on_map(free_ij)
+        occ_ij = self._on_map(self.world_to_cell(rays.xyz_hit[obstacle, :2]))
+        occupancy = self.occupancy.reshape(-1)  # a view: cells by flat index i * W + j
+        free_k, occ_k = free_ij[:, 0] * self.width + free_ij[:, 1], occ_ij[:, 0] * self.width + occ_ij[:, 1]
+        was_free, was_occ = occupancy[free_k], occupancy[occ_k]  # the states before this frame's writes
+        occupancy[free_k] = CELL_FREE
+        occupancy[occ_k] = CELL_OCCUPIED
         # The cells whose state this frame changed (most of a view repeats the last one): only around them
         # can a cost change (Nav2's bounded update), so only their box is re-inflated.
-        changed = np.concatenate([free_ij[was_free != self.occupancy[free_ij[:, 0], free_ij[:, 1]]],
-                                  occ_ij[was_occ != self.occupancy[occ_ij[:, 0], occ_ij[:, 1]]]])
+        changed = np.concatenate([free_ij[was_free != occupancy[free_k]], occ_ij[was_occ != occupancy[occ_k]]])
         changed_window = (slice(0, 0), slice(0, 0)) if len(changed) == 0 else (
             slice(int(changed[:, 0].min()), int(changed[:, 0].max()) + 1),
             slice(int(changed[:, 1].min()), int(changed[:, 1].max()) + 1))

@@ -42,6 +42,8 @@ from mapnav.observers import NavObserver
 
 __all__ = ["FAILED", "REACHED", "REFUSED", "EpisodeResult", "NavConfig", "NavDecision", "Navigator"]
 
+REPLAN_WATCHDOG_S = 60.0  # wall seconds of search before the longer replan gives up (50,000 iterations: ~3.4 s idle)
+
 
 class Navigator:
     """Drives `env`'s robot to where `grounder` says; `observers` (NavObserver) watch the episode."""
@@ -450,10 +452,29 @@ class Navigator:
         res = plan(self._planner_grid(), (p.x, p.y, p.yaw), (cand.x, cand.y, None),
                    planner=self.config.planner, time_budget_s=self.config.planning_budget_s,
                    seed=self.config.seed)
+        if self._search_harder(res, cand):
+            # Iteration-bounded, so deterministic; the watchdog grows with the work asked for.
+            res = plan(self._planner_grid(), (p.x, p.y, p.yaw), (cand.x, cand.y, None),
+                       planner=self.config.planner, seed=self.config.seed, iterations=self.config.replan_iterations,
+                       time_budget_s=REPLAN_WATCHDOG_S)
         if res.success:
             for o in self.observers:
                 o.on_plan(cand, res.path)
         return res
+
+    def _search_harder(self, res, cand: GoalCandidate) -> bool:
+        """Whether a failed plan is worth a longer search: it found no solution (not an invalid start or
+        goal, not the watchdog), the planner is bounded by iterations, and the map connects the goal
+        to the robot through traversable cells (a goal in a seen enclosure stays unreachable)."""
+        from planners.registry import get_planner_spec
+        from planners.result import NO_SOLUTION
+
+        if res.success or res.status != NO_SOLUTION or self.config.replan_iterations is None:
+            return False
+        spec = get_planner_spec(self.config.planner)
+        if not spec.counts_iterations or (spec.iterations or 0) >= self.config.replan_iterations:
+            return False
+        return self.reachable(cand)
 
     def _path_still_free(self, path: np.ndarray) -> bool:
         from planners.traversal import polyline_is_free

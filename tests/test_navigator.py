@@ -227,3 +227,29 @@ def test_goto_bad_input_is_one_line_and_exit_2(args, needle):
     lines = [ln for ln in p.stderr.strip().splitlines() if "pybullet build time" not in ln]
     assert len(lines) == 1 and needle in lines[0], p.stderr
     assert "Traceback" not in p.stderr
+
+
+def test_a_plan_that_finds_nothing_to_a_connected_goal_is_searched_again_longer(monkeypatch):
+    """rrtconnect's 5,000 iterations per restart can miss a narrow passage to a goal the map connects to
+    the robot; the navigator then searches once more with `replan_iterations` (deterministic: iterations,
+    not seconds). Here the planner finds nothing below 50,000 iterations."""
+    import planners
+    from planners.result import NO_SOLUTION, PlanResult
+
+    real_plan = planners.plan
+    asked: list[int | None] = []
+
+    def stingy_plan(grid, start, goal, **kw):
+        asked.append(kw.get("iterations"))
+        if (kw.get("iterations") or 0) < 50_000:
+            return PlanResult.failure(NO_SOLUTION, "no exact solution within 5000 iterations", 1.0, "rrtconnect")
+        return real_plan(grid, start, goal, **kw)
+
+    monkeypatch.setattr(planners, "plan", stingy_plan)
+    world = load_world("sweepers")
+    result, start = _run(world, "free space between the sweepers")
+    assert result.outcome == REACHED, result.reason
+    assert asked[:2] == [None, 50_000]
+    asked.clear()
+    result, _ = _run(world, "free space between the sweepers", config=NavConfig(max_time_s=60.0, replan_iterations=None))
+    assert result.outcome != REACHED and set(asked) == {None}

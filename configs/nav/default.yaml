@@ -5,6 +5,7 @@
 
 planner: rrtconnect       # OMPL planner: rrtconnect, rrtstar, informed_rrtstar, bitstar, prmstar
 planning_budget_s: null   # planning watchdog in seconds (null: the planner's default; rrtconnect ends on iterations)
+replan_iterations: 50000  # a failed plan to a goal the map connects is searched again this long (null: never)
 max_time_s: 120.0         # simulated seconds for the whole episode (eval: the episode's own limit)
 control_dt: 0.1           # seconds per control step (10 Hz)
 reground_every_s: 1.0     # while driving, observe and ground a new view this often (simulated s)

@@ -23,6 +23,10 @@ from mapnav.mapping.costmap import CostmapConfig
 class NavConfig:
     planner: str = DEFAULT_PLANNER  # a name in planners.PLANNERS
     planning_budget_s: float | None = None  # planners.plan's time_budget_s (rrtconnect: a watchdog; None: its default)
+    # a plan that found no solution to a goal the map connects to the robot is searched again with this
+    # many iterations per restart (planners bounded by iterations; None: never): rrtconnect's 5,000 miss
+    # narrow passages (3 dev goals found an exact path with 50,000)
+    replan_iterations: int | None = 50_000
     max_time_s: float = 120.0  # simulated seconds for the whole episode
     control_dt: float = 0.1  # s per control step (10 Hz)
     reground_every_s: float = 1.0  # re-observe and re-ground while driving
@@ -57,6 +61,9 @@ class NavConfig:
             value = getattr(self, name)
             if not (value > 0 and value < float("inf")):
                 raise MapnavError(f"navigation {name} must be a positive number, got {value}")
+        if self.replan_iterations is not None and not (isinstance(self.replan_iterations, int)
+                                                       and self.replan_iterations >= 1):
+            raise MapnavError(f"navigation replan_iterations must be a positive integer or null, got {self.replan_iterations!r}")
         for name in ("max_refinements", "max_fallbacks", "max_recoveries"):
             if getattr(self, name) < 0:
                 raise MapnavError(f"navigation {name} must be >= 0, got {getattr(self, name)}")

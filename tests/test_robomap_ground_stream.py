@@ -188,3 +188,32 @@ def test_the_stream_infers_in_bf16_only_where_the_cpu_computes_bf16(monkeypatch)
     assert gs.inference_bf16() is True
     monkeypatch.setattr(gs, "INFERENCE_BF16", False)
     assert gs.inference_bf16() is False
+
+
+def test_fine_tuning_starts_from_its_init_and_refuses_another_architecture(tmp_path):
+    from mapnav.errors import MapnavError
+    from mapnav.robomap.ground_train import StreamTrainConfig, initial_stream
+
+    torch.manual_seed(2)
+    s = RelationStream(StreamConfig(width=16, blocks=1, dilations=(1,)))
+    save_stream(s, tmp_path / "s.safetensors", {})
+    cfg = StreamTrainConfig(train_data="a", val_data="b", width=16, blocks=1, dilations=(1,),
+                            init=tmp_path / "s.safetensors")
+    t = initial_stream(cfg)
+    for name, w in s.state_dict().items():  # the init's weights, as stored (fp16)
+        assert torch.equal(t.state_dict()[name].float(), w.half().float()), name
+    with pytest.raises(MapnavError, match="init .* stream config"):
+        initial_stream(cfg.model_copy(update={"width": 32}))
+    assert initial_stream(cfg.model_copy(update={"init": None})).config == s.config
+
+
+def test_conditioned_training_hears_the_instruction_in_the_text_sides_wording():
+    """The grounder conditions the image model on the text side's wording at inference; a stream trained
+    with `conditioned` sees the heatmaps of the same wording."""
+    from mapnav.robomap.ground_train import ImageHeatmaps
+
+    said = ["the floor dividing the two crates", "go to the middle of the two chairs"]
+    heard = ImageHeatmaps(threads=1, conditioned=True)
+    assert heard.instruction_texts(said) == [heard.grounder.conditioning_text(t) for t in said]
+    assert heard.instruction_texts(said) == ["free space between the boxes", "free space between the chairs"]
+    assert ImageHeatmaps(threads=1).instruction_texts(said) == said

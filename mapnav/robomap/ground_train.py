@@ -46,7 +46,9 @@ class StreamTrainConfig(BaseModel):
     unknown_rate: float = Field(0.15, ge=0.0, le=1.0)
     mirror_rate: float = Field(0.0, ge=0.0, le=1.0)  # samples flipped left-right (see `mirrored`)
     floor_colour: bool = False  # the view's colours lifted onto the grid as inputs too (StreamConfig)
-    bf16: bool = True
+    conditioned: bool = False  # instruction heatmaps from the text side's wording, as the grounder infers them
+    init: Path | None = None  # start from this stream checkpoint (fine-tuning; its config must match)
+    bf16: bool = True  # autocast where the CPU computes bf16 (AMX / AVX512-BF16); emulated bf16 is far slower
     threads: int = Field(2, ge=1)  # torch threads (1 on an oversubscribed machine: 2 spin against each other)
     seed: int = 0
     val_every: int = 250
@@ -74,14 +76,22 @@ def _understood(spec_json: str) -> tuple[int, float, list[str]]:
 
 
 class ImageHeatmaps:
-    """The frozen image model, batched: (rgb [B, 224, 224, 3], texts) -> heatmaps float32 [B, 224, 224]."""
+    """The frozen image model, batched: (rgb [B, 224, 224, 3], texts) -> heatmaps float32 [B, 224, 224].
 
-    def __init__(self, weights: Path | None = None, batch: int = 32, threads: int = 2) -> None:
+    `conditioned`: an instruction is heard in the text side's wording (`RobomapGrounder.conditioning_text`),
+    as the grounder hears it at inference; else as worded. Object texts are the grounder's own either way."""
+
+    def __init__(self, weights: Path | None = None, batch: int = 32, threads: int = 2,
+                 conditioned: bool = False) -> None:
         from mapnav.robomap.grounder import RobomapGrounder
 
         self.grounder = RobomapGrounder(weights=weights, threads=threads)
         self.batch = batch
+        self.conditioned = conditioned
         self._emb: dict[str, torch.Tensor] = {}
+
+    def instruction_texts(self, texts: list[str]) -> list[str]:
+        return [self.grounder.conditioning_text(t) for t in texts] if self.conditioned else list(texts)
 
     def embed(self, texts: list[str]) -> None:
         new = sorted({t for t in texts if t not in self._emb})
@@ -123,7 +133,7 @@ def precompute(data_dir: Path, split: str, heatmaps: ImageHeatmaps, out_file: Pa
         understood = {j: _understood(str(d["spec"][j])) for j in present}
         obj_pairs = sorted({(int(d["frame_index"][j]), c) for j in present for c in understood[j][2]})
         fi = np.array([int(d["frame_index"][j]) for j in present])
-        instr = heatmaps(d["rgb"][fi], [str(d["text"][j]) for j in present])
+        instr = heatmaps(d["rgb"][fi], heatmaps.instruction_texts([str(d["text"][j]) for j in present]))
         objs = heatmaps(d["rgb"][np.array([f for f, _ in obj_pairs], dtype=int)] if obj_pairs else
                         np.zeros((0, 224, 224, 3), np.uint8), [object_text(c) for _, c in obj_pairs])
         obj_heat = {pair: objs[k] for k, pair in enumerate(obj_pairs)}
@@ -303,16 +313,30 @@ def _step_ms(stream, data: StreamData, cfg: StreamTrainConfig, bf16: bool, steps
     return float(np.median(times))
 
 
+def initial_stream(cfg: StreamTrainConfig):
+    """The stream training starts from: `init`'s weights (fine-tuning), which must have this run's
+    architecture, or a fresh one."""
+    from mapnav.robomap.ground_stream import RelationStream, StreamConfig, load_stream
+
+    want = StreamConfig(width=cfg.width, blocks=cfg.blocks, dilations=tuple(cfg.dilations), floor_colour=cfg.floor_colour)
+    if cfg.init is None:
+        return RelationStream(want)
+    stream, _ = load_stream(cfg.init)
+    if stream.config != want:
+        raise MapnavError(f"init {cfg.init}: its stream config {stream.config} is not this run's {want}")
+    return stream
+
+
 def train_stream(cfg: StreamTrainConfig, progress: bool = True) -> dict:
     """Precompute (once), train, keep the best val checkpoint; returns the metrics (also in OUT/metrics.json)."""
-    from mapnav.robomap.ground_stream import UNKNOWN_INDEX, RelationStream, StreamConfig, region_loss, save_stream
+    from mapnav.robomap.ground_stream import UNKNOWN_INDEX, load_stream, native_bf16, region_loss, save_stream
 
     torch.set_num_threads(cfg.threads)
     torch.manual_seed(cfg.seed)
     out = Path(cfg.out)
     out.mkdir(parents=True, exist_ok=True)
     t_start = time.time()
-    heat = ImageHeatmaps(cfg.image_weights, threads=cfg.threads)
+    heat = ImageHeatmaps(cfg.image_weights, threads=cfg.threads, conditioned=cfg.conditioned)
     tr_file = precompute(cfg.train_data, "train", heat, out / "features" / "train.npz", progress)
     va_file = precompute(cfg.val_data, "val", heat, out / "features" / "val.npz", progress)
     t_pre = time.time() - t_start
@@ -320,9 +344,11 @@ def train_stream(cfg: StreamTrainConfig, progress: bool = True) -> dict:
         ensure_colour(cfg.train_data, "train", tr_file, progress)
         ensure_colour(cfg.val_data, "val", va_file, progress)
     train, val = StreamData(tr_file, cfg.floor_colour), StreamData(va_file, cfg.floor_colour)
-    stream = RelationStream(StreamConfig(width=cfg.width, blocks=cfg.blocks, dilations=tuple(cfg.dilations),
-                                         floor_colour=cfg.floor_colour))
-    timing = {"step_ms_fp32": _step_ms(stream, train, cfg, False), "step_ms_bf16": _step_ms(stream, train, cfg, True)}
+    stream = initial_stream(cfg)
+    bf16 = cfg.bf16 and native_bf16()
+    timing = {"step_ms_fp32": _step_ms(stream, train, cfg, False), "bf16": bf16}
+    if native_bf16():  # emulated bf16 (an AVX2-only CPU) is tens of times slower: not worth timing
+        timing["step_ms_bf16"] = _step_ms(stream, train, cfg, True)
     decay = [p for p in stream.parameters() if p.ndim >= 2]
     rest = [p for p in stream.parameters() if p.ndim < 2]
     opt = torch.optim.AdamW([{"params": decay, "weight_decay": cfg.weight_decay}, {"params": rest, "weight_decay": 0}],
@@ -342,7 +368,7 @@ def train_stream(cfg: StreamTrainConfig, progress: bool = True) -> dict:
                                       stream.config.view_channels)
         rel[torch.from_numpy(rng.random(len(idx)) < cfg.unknown_rate)] = UNKNOWN_INDEX
         stream.train()
-        with torch.autocast("cpu", dtype=torch.bfloat16, enabled=cfg.bf16):
+        with torch.autocast("cpu", dtype=torch.bfloat16, enabled=bf16):
             loss = region_loss(stream(x, rel, train.distance[idx]), region)
         opt.zero_grad()
         loss.backward()
@@ -356,7 +382,7 @@ def train_stream(cfg: StreamTrainConfig, progress: bool = True) -> dict:
             print(f"step {step + 1}/{cfg.steps} loss {float(loss):.3f} {el:.0f} s, "
                   f"ETA {el / (step + 1) * (cfg.steps - step - 1):.0f} s", flush=True)
         if (step + 1) % cfg.val_every == 0 or step + 1 == cfg.steps:
-            m = evaluate_stream(stream, val, bf16=cfg.bf16)
+            m = evaluate_stream(stream, val, bf16=bf16)
             history.append({"step": step + 1, "loss": float(loss.detach()), **m})
             if best is None or m["peak_in_region"] > best[1]["peak_in_region"]:
                 best = (step + 1, m)
@@ -371,8 +397,6 @@ def train_stream(cfg: StreamTrainConfig, progress: bool = True) -> dict:
                "train_samples": len(train), "val_samples": len(val)}
     meta = {"step": best[0], "val": best[1], "train": json.loads(cfg.model_dump_json()), "timing": timing}
     if cfg.ship is not None:
-        from mapnav.robomap.ground_stream import load_stream
-
         final, _ = load_stream(out / "final.safetensors")
         save_stream(final, cfg.ship, meta)
     (out / "metrics.json").write_text(json.dumps(metrics, indent=2, default=float))

@@ -20,7 +20,7 @@ warmup_steps: 100
 unknown_rate: 0.15
 mirror_rate: 0.0
 floor_colour: true
-bf16: true
+bf16: true          # where the CPU computes bf16 (AMX / AVX512-BF16); elsewhere fp32 (emulated bf16 is far slower)
 threads: 1
 seed: 0
 val_every: 250

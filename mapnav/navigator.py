@@ -449,14 +449,13 @@ class Navigator:
         from planners import plan
 
         p = self.env.pose
-        res = plan(self._planner_grid(), (p.x, p.y, p.yaw), (cand.x, cand.y, None),
-                   planner=self.config.planner, time_budget_s=self.config.planning_budget_s,
+        problem = (self._planner_grid(), (p.x, p.y, p.yaw), (cand.x, cand.y, None))
+        res = plan(*problem, planner=self.config.planner, time_budget_s=self.config.planning_budget_s,
                    seed=self.config.seed)
         if self._search_harder(res, cand):
             # Iteration-bounded, so deterministic; the watchdog grows with the work asked for.
-            res = plan(self._planner_grid(), (p.x, p.y, p.yaw), (cand.x, cand.y, None),
-                       planner=self.config.planner, seed=self.config.seed, iterations=self.config.replan_iterations,
-                       time_budget_s=REPLAN_WATCHDOG_S)
+            res = plan(*problem, planner=self.config.planner, seed=self.config.seed,
+                       iterations=self.config.replan_iterations, time_budget_s=REPLAN_WATCHDOG_S)
         if res.success:
             for o in self.observers:
                 o.on_plan(cand, res.path)

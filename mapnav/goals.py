@@ -37,6 +37,7 @@ class GoalCandidate:
     mass_xy: tuple[float, float] = (0.0, 0.0)  # centroid of the peak's high-probability mass
     goal_cost: int = 0  # costmap value at the goal cell (255 = unknown)
     offset_m: float = 0.0  # how far the goal was moved from the mass centroid
+    source: str = "peak"  # peak: an affordance peak (select_goals); gap: a perceived pair's gap (between_goal)
 
     @property
     def pose(self) -> Pose2D:
@@ -89,6 +90,9 @@ class GoalSelectionConfig:
     interior_margin_m: float = 0.35
     interior_weight: float = 3.0
     core_fraction: float = 0.8
+    between_from_map: bool = True  # a between goal from the map's perceived instances (between_goal)
+    referent_min_evidence: float = 0.45  # fused heat an obstacle cell needs to count as a named object
+    referent_min_cells: int = 5  # and a perceived instance this many such cells (fewer: a lit fragment)
 
     def __post_init__(self) -> None:
         if self.k < 1:
@@ -196,6 +200,73 @@ def select_goals(costmap: CostMap, robot_pose: Pose2D,
     return out
 
 
+def between_goal(costmap: CostMap, referents, categories: tuple[str, str], robot_pose: Pose2D,
+                 config: GoalSelectionConfig | None = None) -> GoalCandidate | None:
+    """The goal of "between A and B" in the gap of two instances the map perceived (`ReferentLayer`),
+    or None when the map does not hold two of them with a usable gap.
+
+    The pair and its gap follow the goal specs' rule (`mapnav.tasks.regions`): the tightest gap whose
+    strip (`strip_between` of the perceived footprints) has acceptable cells enough to hold the robot
+    (MIN_BETWEEN_AREA), ties by the midpoint nearest the robot. The goal is the strip's acceptable
+    cell deepest inside it, nearest its centre. Why: the relation model places "between" from one view,
+    within a few tenths of a metre, which misses a strip as narrow as a tree trunk, and it cannot pair
+    objects no single view showed together; the map holds them at 5 cm.
+    """
+    from itertools import combinations
+
+    import cv2
+    import shapely
+    from shapely.geometry import Point
+
+    from mapnav.tasks.regions import MIN_BETWEEN_AREA, strip_between
+
+    cfg = config or GoalSelectionConfig()
+    a, b = categories
+    inst_a = referents.instances(a, cfg.referent_min_evidence, cfg.referent_min_cells)
+    inst_b = inst_a if a == b else referents.instances(b, cfg.referent_min_evidence, cfg.referent_min_cells)
+    pairs = list(combinations(inst_a, 2)) if a == b else [(p, q) for p in inst_a for q in inst_b]
+    robot = Point(robot_pose.x, robot_pose.y)
+
+    def key(pq):
+        fa, fb = pq[0].footprint, pq[1].footprint
+        mid = Point((fa.centroid.x + fb.centroid.x) / 2, (fa.centroid.y + fb.centroid.y) / 2)
+        return (round(fa.distance(fb), 3), mid.distance(robot))
+
+    res = costmap.resolution
+    cost = costmap.cost
+    for p, q in sorted(pairs, key=key):
+        strip = strip_between(p.footprint, q.footprint)
+        if strip.is_empty:
+            continue
+        x0, y0, x1, y1 = strip.bounds
+        lo = np.maximum(costmap.world_to_cell(np.array([x0, y0])) - 1, 0)
+        hi = np.minimum(costmap.world_to_cell(np.array([x1, y1])) + 2, costmap.shape)
+        if (hi <= lo).any():
+            continue
+        ii, jj = np.mgrid[lo[0]:hi[0], lo[1]:hi[1]]
+        xy = costmap.cell_to_world(np.stack([ii.ravel(), jj.ravel()], axis=1))
+        inside = shapely.contains_xy(strip, xy[:, 0], xy[:, 1]).reshape(ii.shape)
+        sub = cost[lo[0]:hi[0], lo[1]:hi[1]]
+        ok = inside & ((sub < cfg.max_goal_cost) | ((sub == NO_INFORMATION) & cfg.allow_unknown))
+        if ok.sum() * res * res < MIN_BETWEEN_AREA:
+            continue
+        depth = cv2.distanceTransform(np.pad(inside.astype(np.uint8), 1), cv2.DIST_L2, 3)[1:-1, 1:-1]
+        depth = np.where(ok, depth, -1.0)
+        c = np.array([strip.centroid.x, strip.centroid.y])
+        d = np.where((depth >= 0.8 * depth.max()).ravel(), np.hypot(*(xy - c).T), np.inf)
+        gx, gy = xy[int(np.argmin(d))]
+        mid = (np.asarray(p.footprint.centroid.coords[0]) + np.asarray(q.footprint.centroid.coords[0])) / 2
+        gi, gj = costmap.world_to_cell(np.array([gx, gy]))
+        r = max(1, int(round(0.5 * cfg.min_separation_m / res)))
+        near = costmap.affordance_in((slice(max(gi - r, 0), gi + r + 1), slice(max(gj - r, 0), gj + r + 1)))
+        return GoalCandidate(x=float(gx), y=float(gy), yaw=float(wrap_angle(math.atan2(gy - robot_pose.y, gx - robot_pose.x))),
+                             score=float(np.clip(near.max() if near.size else 0.0, 0.0, 1.0)),
+                             peak_xy=(float(gx), float(gy)), rank=0, mass_xy=(float(mid[0]), float(mid[1])),
+                             goal_cost=int(cost[gi, gj]), offset_m=float(np.hypot(gx - mid[0], gy - mid[1])),
+                             source="gap")
+    return None
+
+
 Action = Literal["accept", "look_around", "look_closer", "refuse"]
 ACCEPT: Action = "accept"
 LOOK_AROUND: Action = "look_around"
@@ -226,6 +297,9 @@ class RefusalPolicy:
     decides with a policy whose threshold is resolved.
     look_around_views: views in the full turn, the current one included (so views - 1 rotations).
     closer_look_m: the closer look drives until a view clears the threshold or the goal is this near.
+    look_around_first: look around before accepting even a confident first view, so the map holds
+    every direction before a goal is chosen (an instance behind the robot can be the one meant); the
+    navigator does not for a relation whose meaning is the way the robot faces (along: "ahead").
     Why a closer look: a learned grounder is least sure of what it sees from afar (a small object, a
     region at a glancing angle); driving towards its best guess and grounding again tells a far true
     target (confidence rises) from a false one (it does not), where a lower threshold would only trade
@@ -236,6 +310,7 @@ class RefusalPolicy:
     look_around_views: int = 6
     closer_look_ratio: float = 0.5
     closer_look_m: float = 1.5
+    look_around_first: bool = True
 
     def __post_init__(self) -> None:
         if self.threshold is not None and not 0.0 <= self.threshold <= 1.0:
@@ -255,10 +330,10 @@ class RefusalPolicy:
         if self.threshold is None:
             raise MapnavError("the refusal policy decides with a threshold: resolve it first (RefusalPolicy.resolved)")
         score = 0.0 if best_score is None else float(best_score)
+        if not looked_around and self.look_around_views > 1 and (self.look_around_first or score < self.threshold):
+            return Decision(LOOK_AROUND, score)
         if score >= self.threshold:
             return Decision(ACCEPT, score)
-        if not looked_around and self.look_around_views > 1:
-            return Decision(LOOK_AROUND, score)
         if (not looked_closer and best_score is not None and self.closer_look_ratio > 0
                 and score >= self.closer_look_ratio * self.threshold):
             return Decision(LOOK_CLOSER, score)

@@ -140,6 +140,8 @@ class Grounder:
     - `understand(instruction)`: the relation and objects the grounder reads in the words.
     - `predict_ground(view, instruction)`: a heatmap on the ground, or None: the navigator then
       projects the image heatmap with the view's depth and camera pose.
+    - `referent_heatmaps(view, instruction)`: where the view shows each object the words name, for the
+      navigator's map of them ({}: the grounder does not see objects apart from the goal).
     """
 
     name: str = "grounder"
@@ -159,6 +161,10 @@ class Grounder:
     def predict_ground(self, view: View, instruction: str) -> GroundHeatmap | None:
         """Default: no ground heatmap (the navigator projects `predict`'s image heatmap)."""
         return None
+
+    def referent_heatmaps(self, view: View, instruction: str) -> dict[str, np.ndarray]:
+        """category -> float [H, W] in [0, 1] of the view. Default: none."""
+        return {}
 
 
 def as_view(view: View | np.ndarray) -> View:

@@ -30,15 +30,17 @@ from mapnav.control.checkers import GoalChecker, ProgressChecker
 from mapnav.control.follower import RegulatedPurePursuit
 from mapnav.control.recoveries import default_recoveries
 from mapnav.geometry import wrap_angle
-from mapnav.goals import ACCEPT, LOOK_AROUND, LOOK_CLOSER, Decision, GoalCandidate, select_goals
+from mapnav.goals import ACCEPT, LOOK_AROUND, LOOK_CLOSER, Decision, GoalCandidate, between_goal, select_goals
 from mapnav.grounding import Grounder, Heatmap
 from mapnav.mapping.costmap import CostMap
 from mapnav.nav.config import NavConfig
-from mapnav.nav.decision import NavDecision, bearing, best_view_score, closer_look_done, view_relative_relation
+from mapnav.nav.decision import (NavDecision, bearing, best_view_score, between_categories, closer_look_done,
+                                 view_relative_relation)
 from mapnav.nav.drive import Fallback, Leg, fade_reason, goal_blocked, is_fading, moved_m, should_refine
 from mapnav.nav.result import (FAILED, REACHED, REFUSED, EpisodeResult, candidate_rows, driven_length,
                                fallback_row, no_goal_reason)
 from mapnav.observers import NavObserver
+from mapnav.tasks.spec import RELATIONS
 
 __all__ = ["FAILED", "REACHED", "REFUSED", "EpisodeResult", "NavConfig", "NavDecision", "Navigator"]
 
@@ -73,6 +75,8 @@ class Navigator:
         self._view_relative: str | None = None  # the instruction's relation when it is view-relative
         self._anchor_view: tuple[float, float, np.ndarray | None] = (-1.0, 0.0, None)  # (confidence, t, support)
         self._left_start = False  # the robot drove off before the goal was chosen (a closer look)
+        self._between: tuple[str, str] | None = None  # a between instruction's two categories
+        self.referents = None  # mapping.referents.ReferentLayer of a between instruction's objects
 
     # ---- the episode ---------------------------------------------------------------------------
 
@@ -101,6 +105,15 @@ class Navigator:
     def _episode(self, r: EpisodeResult) -> None:
         self.grounder.prepare([self._instruction])  # lazily-loaded parts (the text encoder) before the clock starts
         self._view_relative = view_relative_relation(self.grounder, self._instruction)
+        if self._view_relative is not None and RELATIONS[self._view_relative].heading_relative:
+            # "ahead" is where the robot faces: a confident first view is the one that means it
+            self.policy = replace(self.policy, look_around_first=False)
+        if self.config.goals.between_from_map:
+            self._between = between_categories(self.grounder, self._instruction)
+        if self._between is not None:
+            from mapnav.mapping.referents import ReferentLayer
+
+            self.referents = ReferentLayer(self.costmap, self._between)
         cands, decision, grounding_ms = self._decide(r)
         r.confidence = round(float(decision.best_score), 4)
         r.candidates = candidate_rows(cands)
@@ -163,7 +176,10 @@ class Navigator:
 
     def _look_around(self, best: float) -> float:
         """Turn in place through the policy's views, grounding each; returns their best confidence."""
-        self._event(f"best match {best:.2f} < {self.refusal_threshold:.2f}: looking around")
+        if best < self.refusal_threshold:
+            self._event(f"best match {best:.2f} < {self.refusal_threshold:.2f}: looking around")
+        else:
+            self._event(f"best match {best:.2f}: looking around before choosing a goal")
         seen = 0.0
         start_yaw = self.env.pose.yaw
         for yaw in self.policy.look_around_yaws(start_yaw):
@@ -229,8 +245,9 @@ class Navigator:
                 if r.planned_length == 0.0:
                     r.planned_length = round(float(res.length_m), 3)
                 r.goal_xy = (round(cand.x, 3), round(cand.y, 3))
+                gap = ", the gap of two objects on the map" if cand.source == "gap" else ""
                 self._event(f"planned {res.length_m:.2f} m to candidate #{cand.rank} "
-                            f"({cand.x:.2f}, {cand.y:.2f}) score {cand.score:.2f} in {res.planning_ms:.0f} ms")
+                            f"({cand.x:.2f}, {cand.y:.2f}){gap} score {cand.score:.2f} in {res.planning_ms:.0f} ms")
                 self._goal(cand, "chosen")
                 cand = self._drive(cand, res.path, exclude=failed)
             except Fallback as fb:
@@ -308,8 +325,9 @@ class Navigator:
             if res is not None and res.success:
                 leg.refinements += 0 if blocked else 1
                 leg.moves += 1
-                self._event(f"goal {'re-placed off the obstacle' if blocked else 'refined'} to "
-                            f"({new.x:.2f}, {new.y:.2f}), {moved_m(cand, new):.2f} m from the last")
+                how = ("re-placed off the obstacle" if blocked else
+                       "moved to the gap of two objects on the map" if new.source != cand.source else "refined")
+                self._event(f"goal {how} to ({new.x:.2f}, {new.y:.2f}), {moved_m(cand, new):.2f} m from the last")
                 self._goal(new, "refined")
                 leg.cand, leg.path = new, res.path
                 self.follower.reset()
@@ -354,7 +372,11 @@ class Navigator:
         round the cone three times and the robot clipped it).
         """
         sep = self.config.goals.min_separation_m
-        same = [c for c in self.candidates()
+        cands = self.candidates()
+        if cands and cands[0].source == "gap" and cand.source != "gap":
+            # the map now holds both objects of a between: their gap replaces the peak's guess
+            return replace(cands[0], rank=cand.rank) if self.reachable(cands[0]) else None
+        same = [c for c in cands
                 if math.hypot(c.peak_xy[0] - cand.peak_xy[0], c.peak_xy[1] - cand.peak_xy[1]) < sep]
         if not same:
             return None
@@ -400,6 +422,8 @@ class Navigator:
     def observe_and_ground(self) -> Heatmap:
         frame = self.env.observe()
         heat = self.grounder.predict(frame, self._instruction)
+        if self.referents is not None:
+            self.referents.add(frame, self.grounder.referent_heatmaps(frame, self._instruction))
         for o in self.observers:
             o.on_frame(frame, heat)
         frozen = self._view_relative in self.config.anchor_frozen and (self.costmap.anchored is not None
@@ -421,6 +445,11 @@ class Navigator:
     def candidates(self, exclude: list[tuple[float, float]] = ()) -> list[GoalCandidate]:
         cands = select_goals(self.costmap, self.env.pose, self.config.goals)
         sep = self.config.goals.min_separation_m
+        if self.referents is not None and cands:  # the gap of the map's pair first, the fused peaks after it
+            gap = between_goal(self.costmap, self.referents, self._between, self.env.pose, self.config.goals)
+            if gap is not None:
+                rest = [c for c in cands if math.hypot(c.peak_xy[0] - gap.x, c.peak_xy[1] - gap.y) >= sep]
+                cands = [gap] + [replace(c, rank=k + 1) for k, c in enumerate(rest)]
         return [c for c in cands if all(math.hypot(c.peak_xy[0] - x, c.peak_xy[1] - y) >= sep for x, y in exclude)]
 
     def reachable(self, cand: GoalCandidate) -> bool:

@@ -81,7 +81,7 @@ def test_goals_from_a_real_projected_heatmap():
 
 
 def test_refusal_policy_sequence():
-    p = RefusalPolicy(threshold=0.4, look_around_views=6, closer_look_ratio=0.0)
+    p = RefusalPolicy(threshold=0.4, look_around_views=6, closer_look_ratio=0.0, look_around_first=False)
     assert p.decide(0.7, looked_around=False).action == ACCEPT
     d = p.decide(0.2, looked_around=False)
     assert d.action == LOOK_AROUND and d.refusal is None
@@ -106,6 +106,15 @@ def test_refusal_policy_closer_look_comes_after_looking_around():
     assert RefusalPolicy(0.4, 6, closer_look_ratio=0.0).decide(0.25, looked_around=True).action == REFUSE  # 0: off
     with pytest.raises(MapnavError):
         RefusalPolicy(0.4, 6, closer_look_ratio=1.5)
+
+
+def test_refusal_policy_look_around_first():
+    p = RefusalPolicy(threshold=0.4, look_around_views=6)  # the default: look around first
+    assert p.decide(0.9, looked_around=False).action == LOOK_AROUND  # confident, but the map sees one way
+    assert p.decide(0.9, looked_around=True).action == ACCEPT
+    assert p.decide(0.1, looked_around=True).action == REFUSE
+    assert RefusalPolicy(0.4, look_around_views=0, look_around_first=True).decide(
+        0.9, looked_around=False).action == ACCEPT  # no views to turn through
 
 
 def test_look_around_yaws_cover_the_circle():

@@ -106,7 +106,10 @@ class _FalsePeakFromAfar(Grounder):
 def test_a_goal_whose_peak_fades_on_closer_views_is_left_for_the_next():
     world = load_world("sweepers")
     instruction = "free space between the sweepers"
-    result, start = _run(world, instruction, grounder_factory=_FalsePeakFromAfar)
+    # choosing from the first view alone (a turn first would fuse five views without the false patch)
+    first_view = RefusalPolicy(look_around_first=False)
+    result, start = _run(world, instruction, grounder_factory=_FalsePeakFromAfar,
+                         config=NavConfig(max_time_s=60.0, refusal=first_view))
     region = evaluate(parse(instruction), world, start)
     assert result.outcome == REACHED and result.collisions == 0, result.reason
     _, x, y, _ = result.trajectory[-1]
@@ -115,7 +118,7 @@ def test_a_goal_whose_peak_fades_on_closer_views_is_left_for_the_next():
     assert not region.contains(*result.fallbacks[0]["goal_xy"])
     # Without the check the robot commits to the false peak and stops outside the region.
     stuck, _ = _run(world, instruction, grounder_factory=_FalsePeakFromAfar,
-                    config=NavConfig(max_time_s=60.0, fade_ratio=0.0))
+                    config=NavConfig(max_time_s=60.0, fade_ratio=0.0, refusal=first_view))
     assert stuck.outcome == REACHED and stuck.fallbacks == []
     assert not region.contains(*stuck.trajectory[-1][1:3])
 
@@ -170,7 +173,9 @@ def test_goal_refinement_does_not_swing_round_the_object():
         env.reset()
         start = env.pose
         oracle = make_grounder("oracle", world=world, start=start, frame_source=env.observe)
-        result = Navigator(env, oracle, NavConfig(max_time_s=90.0)).run("go up to the traffic cone")
+        # the scenario: the fenced cone is what the first view shows, and the goal is chosen from it
+        first_view = NavConfig(max_time_s=90.0, refusal=RefusalPolicy(look_around_first=False))
+        result = Navigator(env, oracle, first_view).run("go up to the traffic cone")
     assert result.outcome == REACHED and result.collisions == 0, result.reason
     region = evaluate(parse("go up to the traffic cone"), world, start)
     _, x, y, _ = result.trajectory[-1]

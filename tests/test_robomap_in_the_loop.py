@@ -1,6 +1,6 @@
 """The default grounder in the closed loop: the shipped robomap model drives fixed episodes end to end
 (real simulator, costmap, planner, follower) and the outcomes hold with margin: a reach, a refusal,
-and a fallback from a fenced-in target to the reachable one."""
+a fallback from a fenced-in target to the reachable one, and a between goal placed from the map."""
 
 from __future__ import annotations
 
@@ -57,3 +57,12 @@ def test_robomap_falls_back_from_the_fenced_cone_to_the_reachable_one() -> None:
     assert row["outcome"] == "reached" and row["success"], row["reason"]
     assert row["fallbacks"] >= 1 and row["distance_to_region"] == 0.0
     assert row["confidence"] >= _threshold() + 0.1  # 0.80 measured
+
+
+def test_robomap_stops_in_the_gap_between_two_trees() -> None:
+    # measured: the goal moved to the gap of the two trunks the map perceived and the robot stopped inside
+    # the strip (0.2 m deep along its approach); the relation stream's own goal lay 0.10 m outside it
+    row = _row("dev", "random-outdoor-3000005-between-tree-tree")
+    assert row["outcome"] == "reached" and row["success"], row["reason"]
+    assert row["distance_to_region"] == 0.0 and row["collisions"] == 0
+    assert row["looked_around"]  # a confident first view, and still one turn before choosing

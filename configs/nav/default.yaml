@@ -10,7 +10,7 @@ max_time_s: 120.0         # simulated seconds for the whole episode (eval: the e
 control_dt: 0.1           # seconds per control step (10 Hz)
 reground_every_s: 1.0     # while driving, observe and ground a new view this often (simulated s)
 map_half_extent_m: 32.0   # the costmap is a square of this half-size around the start
-goal_tolerance_m: 0.15    # a goal is reached within this distance
+goal_tolerance_m: 0.07    # a goal is reached within this distance
 refine_within_m: 2.5      # re-place the goal from the fused map when this close to it
 max_refinements: 3        # per candidate (and twice as many re-placements of a goal the map blocked)
 max_fallbacks: 10         # candidates given up before the episode fails
@@ -54,7 +54,7 @@ follower:                 # regulated pure pursuit (mapnav.control.follower.Foll
   cost_scaling_gain: 1.0   # how strongly near obstacles slow the robot down
   approach_dist: 0.6      # metres; slow down within this of the goal
   min_approach_v: 0.05    # m/s
-  goal_xy_tolerance: 0.1  # metres; within it only the final heading is corrected
+  goal_xy_tolerance: 0.05 # metres; within it only the final heading is corrected
   goal_yaw_gain: 2.0      # 1/s, proportional turn to the final yaw
 
 goals:                    # goal candidates from the fused affordance (mapnav.goals.GoalSelectionConfig)
@@ -70,9 +70,13 @@ goals:                    # goal candidates from the fused affordance (mapnav.go
   interior_margin_m: 0.35 # metres; goals prefer to sit this deep inside the region's core
   interior_weight: 3.0    # metres added per metre a cell lies less than interior_margin_m inside
   core_fraction: 0.8      # the core: cells at least this fraction of the peak
+  between_from_map: true  # "between": the goal in the gap of two named objects the map perceived
+  referent_min_evidence: 0.45  # ... cells whose fused heatmap of the category is at least this
+  referent_min_cells: 5   # ... in groups of at least this many cells
 
 refusal:                  # when to look around, look closer, or refuse (mapnav.goals.RefusalPolicy)
   threshold: null         # peak confidence to accept; null: the grounder's own (calibrated with its weights)
   look_around_views: 6    # views in the full turn in place, the current one included (0: never look around)
   closer_look_ratio: 0.5  # below the threshold but at least this x it: drive closer and ground again (0: never)
   closer_look_m: 1.5      # the closer look drives until a view clears the threshold or the goal is this near
+  look_around_first: true # look around before choosing even from a confident first view (not for along)

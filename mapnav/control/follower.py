@@ -37,7 +37,7 @@ class FollowerConfig:
     cost_scaling_gain: float = 1.0
     approach_dist: float = 0.6  # m; slow down within this of the goal
     min_approach_v: float = 0.05  # m/s
-    goal_xy_tolerance: float = 0.1  # m; within it, only the final heading is corrected
+    goal_xy_tolerance: float = 0.05  # m; within it, only the final heading is corrected (inside the goal tolerance)
     goal_yaw_gain: float = 2.0  # 1/s, proportional turn to the final yaw
 
     def __post_init__(self) -> None:

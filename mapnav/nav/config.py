@@ -31,7 +31,9 @@ class NavConfig:
     control_dt: float = 0.1  # s per control step (10 Hz)
     reground_every_s: float = 1.0  # re-observe and re-ground while driving
     map_half_extent_m: float = 32.0  # the costmap is a square of this half-size around the start
-    goal_tolerance_m: float = 0.15
+    # a goal is reached within this: a gap between two trees can be 0.2 m deep, and stopping 0.15 m short of
+    # its middle along the approach left the robot outside it (dev: 3 of 8 between goals)
+    goal_tolerance_m: float = 0.07
     refine_within_m: float = 2.5  # re-place the goal from the fused map when this close to it (closer views)
     max_refinements: int = 3  # per candidate (and twice as many re-placements of a goal the map blocked)
     max_fallbacks: int = 10

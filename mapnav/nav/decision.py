@@ -58,3 +58,22 @@ def view_relative_relation(grounder: Grounder, instruction: str) -> str | None:
         relation = spec.relation if spec is not None else None
     info = RELATIONS.get(relation) if relation is not None else None
     return relation if info is not None and info.view_relative else None
+
+
+def between_categories(grounder: Grounder, instruction: str) -> tuple[str, str] | None:
+    """The two categories of a "between A and B" instruction (A == B for "between the two crates"), as
+    the grounder understood them (else the task parser); None for any other relation or an object
+    outside the catalogue."""
+    from mapnav.sim.categories import CATEGORIES
+    from mapnav.tasks.phrasings import parse
+    from mapnav.tasks.spec import category_of
+
+    u = grounder.understand(instruction)
+    relation, objects = u.relation, tuple(u.objects)
+    if relation is None:
+        spec = parse(instruction)
+        relation, objects = (spec.relation, tuple(spec.objects)) if spec is not None else (None, ())
+    if relation != "between" or len(objects) != 2:
+        return None
+    cats = tuple(category_of(o) for o in objects)
+    return (cats[0], cats[1]) if all(c in CATEGORIES for c in cats) else None

@@ -256,6 +256,20 @@ class RobomapGrounder(Grounder):
         confidence = None if self.calibration is None else self.confidence(rgb, instruction)
         return Heatmap(_resize_back(heat, rgb.shape[:2]), calibrated_confidence=confidence)
 
+    def referent_heatmaps(self, view: View, instruction: str) -> dict[str, np.ndarray]:
+        """The image model's heatmap of every category the words name (from the cache: `predict`
+        computed them in its batch), at the view's size."""
+        from mapnav.tasks.spec import ROOM, category_of
+
+        spec = self.spec_for(instruction)
+        if spec is None:
+            return {}
+        view = as_view(view)
+        rgb = _check_rgb(view.rgb)
+        cats = dict.fromkeys(c for c in (category_of(n) for n in spec.objects if n != ROOM) if c)
+        heats = self.heatmaps_224(rgb, [object_text(c) for c in cats])
+        return {c: _resize_back(h, rgb.shape[:2]) for c, h in zip(cats, heats)}
+
     def spec_for(self, instruction: str):
         """The goal spec the ground side reasons about: what the text side understood (else the
         templates' parser), None when neither reads the words."""

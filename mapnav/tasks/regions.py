@@ -170,9 +170,15 @@ def _extent_across(poly, origin: np.ndarray, axis: np.ndarray) -> float:
 
 def _strip_between(p: WorldObject, q: WorldObject):
     """Convex hull of both footprints minus both, clipped to a band as wide as the narrower object."""
+    return strip_between(p.footprint(), q.footprint())
+
+
+def strip_between(fa, fb):
+    """The `between` rule on two footprint polygons (world metres): their convex hull minus both,
+    clipped to a band around the centroid segment as wide as the narrower one across it. Shared by
+    the goal specs and the navigator's perceived footprints, so both mean the same gap."""
     from shapely.geometry import LineString
 
-    fa, fb = p.footprint(), q.footprint()
     ca, cb = np.array(fa.centroid.coords[0]), np.array(fb.centroid.coords[0])
     seg = cb - ca
     if np.linalg.norm(seg) < 1e-9:

@@ -43,6 +43,7 @@ class RelationInfo:
     kind: str = "object"  # "object" | "path" | "area": which names `objects` accepts
     summary: str = ""
     view_relative: bool = False  # the region depends on where it is seen from (the start view)
+    heading_relative: bool = False  # ... and on which way the robot faces there (along: "ahead")
 
 
 RELATIONS: dict[str, RelationInfo] = {
@@ -58,7 +59,7 @@ RELATIONS: dict[str, RelationInfo] = {
     "nearest": RelationInfo(1, category_only=True, summary="at the instance nearest the start", view_relative=True),
     "farthest": RelationInfo(1, category_only=True, summary="at the instance farthest from the start",
                              view_relative=True),
-    "along": RelationInfo(1, takes_distance=True, kind="path", view_relative=True,
+    "along": RelationInfo(1, takes_distance=True, kind="path", view_relative=True, heading_relative=True,
                           summary="on a path, `distance` m ahead of the start (None: the path's end)"),
     "free_space_in": RelationInfo(1, kind="area", summary="open floor in a flat area (rug, lawn) or the room"),
 }

@@ -1,0 +1,114 @@
+"""Where the named objects are on the map: fused per-category evidence on the obstacle cells.
+
+A per-view relation model reasons about what one view shows, but "between the two crates" often
+needs two objects that no single view holds (one ahead, one beside the robot). The map holds both:
+every view's heatmap of each named category (the grounder's `referent_heatmaps`) is carried onto
+the map cells its object pixels hit (the obstacle layer's rays, out to the affordance layer's
+range, so an object too far to be marked as an obstacle is still placed), and fused per cell as a
+range-weighted mean over the views that saw an object there (closer views weigh more, as in the
+affordance layer). `instances` groups the object cells whose evidence for a category is high
+into perceived instances, each with a footprint polygon: the seen part of the object, which is
+what the goal rules (`mapnav.tasks.regions`) can then be applied to.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from mapnav.mapping.costmap import CostMap
+from mapnav.mapping.projection import pixel_rays, resize_to_frame
+
+MERGE_CELLS = 2  # groups this many cells apart are one object (its faces seen from several places)
+
+
+@dataclass(frozen=True)
+class PerceivedInstance:
+    """One perceived object of a category: its footprint (shapely Polygon, world metres) and the
+    mean evidence of its cells."""
+
+    category: str
+    footprint: object
+    evidence: float
+    cells: int
+
+
+class ReferentLayer:
+    """Fused evidence, per named category, that an obstacle cell belongs to an instance of it."""
+
+    def __init__(self, costmap: CostMap, categories) -> None:
+        self.costmap = costmap
+        self.categories = tuple(dict.fromkeys(categories))
+        self._sum = {c: np.zeros(costmap.shape, dtype=np.float32) for c in self.categories}
+        self._weight = np.zeros(costmap.shape, dtype=np.float32)  # shared: object pixels seen there
+
+    def add(self, frame, heats: dict[str, np.ndarray]) -> None:
+        """Fold one view in: heats[category] float [H, W] in [0, 1] (any resolution) for the view's
+        object pixels; categories the view has no heatmap for count as 0 where it saw objects."""
+        cm, cfg = self.costmap, self.costmap.config
+        h, w = frame.shape
+        s = cfg.ray_stride
+        vv, uu = np.mgrid[s // 2 : h : s, s // 2 : w : s]
+        vv, uu = vv.ravel(), uu.ravel()
+        rays = pixel_rays(frame, vv, uu)
+        z = rays.xyz_hit[:, 2]
+        rng = np.hypot(*(rays.xy_ground - rays.origin_world[:2]).T)
+        with np.errstate(invalid="ignore"):  # out to the affordance layer's range: a far object is named too
+            obj = (rays.hit & (z >= cfg.obstacle_min_height) & (z <= cfg.obstacle_max_height)
+                   & (rng <= cfg.affordance_max_range))
+        ij = cm.world_to_cell(rays.xy_ground[obj])
+        inside = cm.in_bounds(ij)
+        if not inside.any():
+            return
+        flat = ij[inside, 0] * cm.width + ij[inside, 1]
+        cells, inv = np.unique(flat, return_inverse=True)
+        weight = np.zeros(len(cells), dtype=np.float32)  # per cell: the view's best (nearest) pixel weight
+        np.maximum.at(weight, inv, (1.0 / (1.0 + (rng[obj][inside] / cfg.affordance_range_scale) ** 2)).astype(np.float32))
+        self._weight.reshape(-1)[cells] += weight
+        for cat in self.categories:
+            if cat not in heats:
+                continue
+            vals = resize_to_frame(heats[cat], frame)[vv[obj][inside], uu[obj][inside]]
+            best = np.zeros(len(cells), dtype=np.float32)  # per cell: the view's hottest pixel
+            np.maximum.at(best, inv, np.clip(vals, 0.0, 1.0).astype(np.float32))
+            self._sum[cat].reshape(-1)[cells] += weight * best
+
+    def evidence(self, category: str, window: tuple[slice, slice]) -> np.ndarray:
+        """float32 [h, w] over `window`: the fused evidence for `category` (0 where no object was seen)."""
+        wsum = self._weight[window]
+        return np.where(wsum > 0, self._sum[category][window] / np.maximum(wsum, 1e-9), 0.0).astype(np.float32)
+
+    def instances(self, category: str, min_evidence: float, min_cells: int = 3) -> list[PerceivedInstance]:
+        """The perceived instances of `category`: groups of occupied cells whose evidence is at least
+        `min_evidence` (and half the category's best), MERGE_CELLS apart at most, with `min_cells` or more."""
+        import cv2
+        from shapely.geometry import MultiPoint
+
+        cm = self.costmap
+        rows = np.flatnonzero(self._weight.any(axis=1))
+        cols = np.flatnonzero(self._weight.any(axis=0))
+        if len(rows) == 0:
+            return []
+        win = (slice(int(rows[0]), int(rows[-1]) + 1), slice(int(cols[0]), int(cols[-1]) + 1))
+        ev = self.evidence(category, win)
+        occupied = self._weight[win] > 0  # seen as an object (the obstacle layer marks only within max_range)
+        peak = float(ev[occupied].max()) if occupied.any() else 0.0
+        if peak < min_evidence:
+            return []
+        mask = (occupied & (ev >= max(min_evidence, 0.5 * peak))).astype(np.uint8)
+        # the faces of one object seen from several places lie a cell or two apart: join them first
+        k = 2 * MERGE_CELLS + 1
+        joined = cv2.morphologyEx(mask, cv2.MORPH_CLOSE, cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (k, k)))
+        n, labels = cv2.connectedComponents(joined, connectivity=8)
+        labels = np.where(mask > 0, labels, 0)
+        res = cm.resolution
+        out = []
+        for k in range(1, n):
+            ii, jj = np.nonzero(labels == k)
+            if len(ii) < min_cells:
+                continue
+            xy = cm.cell_to_world(np.stack([ii + win[0].start, jj + win[1].start], axis=1))
+            footprint = MultiPoint([tuple(p) for p in xy]).convex_hull.buffer(res / 2.0, join_style="mitre")
+            out.append(PerceivedInstance(category, footprint, float(ev[ii, jj].mean()), int(len(ii))))
+        return out

@@ -1,0 +1,76 @@
+"""The map of named objects and the between goal placed from it (synthetic frames: boxes on a floor)."""
+
+import numpy as np
+from shapely.geometry import Point, box
+
+from mapnav.geometry import Pose2D
+from mapnav.goals import GoalSelectionConfig, between_goal
+from mapnav.mapping import CostMap
+from mapnav.mapping.referents import ReferentLayer
+from mapnav.tasks.regions import strip_between
+from test_mapping_frames import FIRST_BOX_ID, make_frame
+
+LEFT = (3.0, 0.6, 0.0, 3.4, 1.0, 0.6)  # two crates 1.2 m apart, across the camera's view
+RIGHT = (3.0, -1.0, 0.0, 3.4, -0.6, 0.6)
+WALL = (5.0, -3.0, 0.0, 5.2, 3.0, 1.5)  # behind them: an object of another kind
+
+
+def _heats(frame, lit: dict[int, float]) -> dict[str, np.ndarray]:
+    """A 'crate' heatmap that lights the boxes of `lit` (box index -> heat)."""
+    heat = np.zeros(frame.shape, np.float32)
+    for n, v in lit.items():
+        heat[frame.seg == FIRST_BOX_ID + n] = v
+    return {"box": heat}
+
+
+def _layer(frames_and_heats):
+    cm = CostMap((-2.0, -4.0), (10.0, 8.0))
+    layer = ReferentLayer(cm, ("box",))
+    for frame, heats in frames_and_heats:
+        cm.update(frame)
+        layer.add(frame, heats)
+    return cm, layer
+
+
+def test_instances_are_the_lit_objects_where_they_stand():
+    f = make_frame(boxes=[LEFT, RIGHT, WALL])
+    cm, layer = _layer([(f, _heats(f, {0: 0.9, 1: 0.8, 2: 0.1}))])
+    inst = layer.instances("box", min_evidence=0.45, min_cells=5)
+    assert len(inst) == 2  # the wall's faint heat is not a crate
+    centres = sorted((i.footprint.centroid.x, i.footprint.centroid.y) for i in inst)
+    assert abs(centres[0][1] - (-0.8)) < 0.25 and abs(centres[1][1] - 0.8) < 0.25
+    for i in inst:  # the seen face, on the near side of each crate
+        assert 2.9 <= i.footprint.centroid.x <= 3.2
+    assert {round(i.evidence, 1) for i in inst} == {0.9, 0.8}
+
+
+def test_evidence_is_a_range_weighted_mean_over_the_views():
+    near, far = make_frame(Pose2D(1.5, 0.0, 0.0), boxes=[LEFT]), make_frame(Pose2D(-1.5, 0.0, 0.0), boxes=[LEFT])
+    cm, layer = _layer([(near, _heats(near, {0: 1.0})), (far, _heats(far, {0: 0.0}))])
+    (inst,) = layer.instances("box", min_evidence=0.3, min_cells=5)
+    assert 0.5 < inst.evidence < 0.9  # the nearer view (1.5 m against 4.5 m) weighs more
+    f = make_frame(boxes=[LEFT])
+    assert ReferentLayer(cm, ("box",)).instances("box", 0.3) == []  # nothing added: nothing perceived
+    cm2, layer2 = _layer([(f, {})])  # a view with no heatmap of the category: evidence 0 where it saw objects
+    assert layer2.instances("box", 0.3) == []
+
+
+def test_between_goal_stands_in_the_strip_of_the_two_crates():
+    f = make_frame(boxes=[LEFT, RIGHT, WALL])
+    cm, layer = _layer([(f, _heats(f, {0: 0.9, 1: 0.9}))])
+    goal = between_goal(cm, layer, ("box", "box"), Pose2D(0.0, 0.0, 0.0), GoalSelectionConfig())
+    assert goal is not None and goal.source == "gap"
+    true_strip = strip_between(box(3.0, 0.6, 3.4, 1.0), box(3.0, -1.0, 3.4, -0.6))
+    assert true_strip.contains(Point(goal.x, goal.y))
+    assert abs(goal.y) < 0.1  # the middle of the gap, not its rim
+    assert cm.cost_at((goal.x, goal.y)) < GoalSelectionConfig().max_goal_cost
+
+
+def test_between_goal_needs_two_instances_and_a_gap_the_robot_fits():
+    f = make_frame(boxes=[LEFT, RIGHT])
+    cm, layer = _layer([(f, _heats(f, {0: 0.9}))])  # only one crate lit
+    assert between_goal(cm, layer, ("box", "box"), Pose2D(0.0, 0.0, 0.0)) is None
+    tight = [(3.0, 0.25, 0.0, 3.4, 0.65, 0.6), (3.0, -0.65, 0.0, 3.4, -0.25, 0.6)]  # a 0.5 m gap: the 0.5 m robot
+    f = make_frame(boxes=tight)
+    cm, layer = _layer([(f, _heats(f, {0: 0.9, 1: 0.9}))])
+    assert between_goal(cm, layer, ("box", "box"), Pose2D(0.0, 0.0, 0.0)) is None

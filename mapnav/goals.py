@@ -23,7 +23,7 @@ import numpy as np
 from mapnav.errors import MapnavError
 from mapnav.geometry import Pose2D, wrap_angle
 from mapnav.grounding import DEFAULT_REFUSE_THRESHOLD
-from mapnav.mapping.costmap import NO_INFORMATION, CostMap
+from mapnav.mapping.costmap import INSCRIBED, NO_INFORMATION, CostMap
 
 
 @dataclass(frozen=True)
@@ -37,7 +37,8 @@ class GoalCandidate:
     mass_xy: tuple[float, float] = (0.0, 0.0)  # centroid of the peak's high-probability mass
     goal_cost: int = 0  # costmap value at the goal cell (255 = unknown)
     offset_m: float = 0.0  # how far the goal was moved from the mass centroid
-    source: str = "peak"  # peak: an affordance peak (select_goals); gap: a perceived pair's gap (between_goal)
+    source: str = "peak"  # peak: an affordance peak (select_goals); gap: a perceived pair's gap (between_goal);
+    # instance: beside the perceived instance a nearest / farthest names (instance_goal)
 
     @property
     def pose(self) -> Pose2D:
@@ -90,7 +91,8 @@ class GoalSelectionConfig:
     interior_margin_m: float = 0.35
     interior_weight: float = 3.0
     core_fraction: float = 0.8
-    between_from_map: bool = True  # a between goal from the map's perceived instances (between_goal)
+    goals_from_referents: bool = True  # between / nearest / farthest goals from the map's perceived instances
+    beside_m: float = 0.45  # an instance goal stands within this of the perceived footprint
     referent_min_evidence: float = 0.45  # fused heat an obstacle cell needs to count as a named object
     referent_min_cells: int = 5  # and a perceived instance this many such cells (fewer: a lit fragment)
 
@@ -201,14 +203,16 @@ def select_goals(costmap: CostMap, robot_pose: Pose2D,
 
 
 def between_goal(costmap: CostMap, referents, categories: tuple[str, str], robot_pose: Pose2D,
-                 config: GoalSelectionConfig | None = None) -> GoalCandidate | None:
+                 config: GoalSelectionConfig | None = None, stop_short_m: float = 0.0) -> GoalCandidate | None:
     """The goal of "between A and B" in the gap of two instances the map perceived (`ReferentLayer`),
     or None when the map does not hold two of them with a usable gap.
 
     The pair and its gap follow the goal specs' rule (`mapnav.tasks.regions`): the tightest gap whose
-    strip (`strip_between` of the perceived footprints) has acceptable cells enough to hold the robot
-    (MIN_BETWEEN_AREA), ties by the midpoint nearest the robot. The goal is the strip's acceptable
-    cell deepest inside it, nearest its centre. Why: the relation model places "between" from one view,
+    strip (`strip_between` of the perceived footprints) has room for the robot's centre (cells below
+    INSCRIBED, MIN_BETWEEN_AREA of them), ties by the midpoint nearest the robot. The goal is the cell
+    of that room deepest inside the strip, least inflated (the middle of the gap), nearest its centre,
+    moved on along the robot's approach by `stop_short_m` where the room allows: the robot stops as soon
+    as it is within its goal tolerance, i.e. that far short, and a gap between two trunks is 0.24 m deep. Why: the relation model places "between" from one view,
     within a few tenths of a metre, which misses a strip as narrow as a tree trunk, and it cannot pair
     objects no single view showed together; the map holds them at 5 cm.
     """
@@ -247,14 +251,25 @@ def between_goal(costmap: CostMap, referents, categories: tuple[str, str], robot
         xy = costmap.cell_to_world(np.stack([ii.ravel(), jj.ravel()], axis=1))
         inside = shapely.contains_xy(strip, xy[:, 0], xy[:, 1]).reshape(ii.shape)
         sub = cost[lo[0]:hi[0], lo[1]:hi[1]]
-        ok = inside & ((sub < cfg.max_goal_cost) | ((sub == NO_INFORMATION) & cfg.allow_unknown))
-        if ok.sum() * res * res < MIN_BETWEEN_AREA:
+        unknown = (sub == NO_INFORMATION) & cfg.allow_unknown
+        fits = inside & ((sub < INSCRIBED) | unknown)  # the robot's centre fits: the goal specs' free space
+        if fits.sum() * res * res < MIN_BETWEEN_AREA:
             continue
         depth = cv2.distanceTransform(np.pad(inside.astype(np.uint8), 1), cv2.DIST_L2, 3)[1:-1, 1:-1]
-        depth = np.where(ok, depth, -1.0)
+        depth = np.where(fits, depth, -1.0)
         c = np.array([strip.centroid.x, strip.centroid.y])
-        d = np.where((depth >= 0.8 * depth.max()).ravel(), np.hypot(*(xy - c).T), np.inf)
-        gx, gy = xy[int(np.argmin(d))]
+        # deep in the strip, then the least inflated cell (the middle of a gap between trunks), then central
+        key = np.where(fits & (depth >= 0.8 * depth.max()), np.where(unknown, 0, sub).astype(np.float64), np.inf)
+        key = (key + 100.0 * np.hypot(*(xy - c).T).reshape(key.shape)).ravel()
+        gx, gy = xy[int(np.argmin(key))]
+        if stop_short_m > 0:
+            ahead = np.array([gx - robot_pose.x, gy - robot_pose.y])
+            ahead = ahead / max(float(np.linalg.norm(ahead)), 1e-9)
+            for step in np.arange(stop_short_m, 0.0, -res):  # the farthest on that still has room
+                ti, tj = costmap.world_to_cell(np.array([gx, gy]) + step * ahead) - lo
+                if 0 <= ti < fits.shape[0] and 0 <= tj < fits.shape[1] and fits[ti, tj]:
+                    gx, gy = costmap.cell_to_world(np.array([ti, tj]) + lo)
+                    break
         mid = (np.asarray(p.footprint.centroid.coords[0]) + np.asarray(q.footprint.centroid.coords[0])) / 2
         gi, gj = costmap.world_to_cell(np.array([gx, gy]))
         r = max(1, int(round(0.5 * cfg.min_separation_m / res)))
@@ -265,6 +280,42 @@ def between_goal(costmap: CostMap, referents, categories: tuple[str, str], robot
                              goal_cost=int(cost[gi, gj]), offset_m=float(np.hypot(gx - mid[0], gy - mid[1])),
                              source="gap")
     return None
+
+
+def instance_goal(costmap: CostMap, instance, robot_pose: Pose2D,
+                  config: GoalSelectionConfig | None = None) -> GoalCandidate | None:
+    """A goal beside one perceived instance (`ReferentLayer.instances`): the acceptable cell within
+    `beside_m` of its footprint nearest the robot, or None. Why: "the farthest crate" names one instance
+    the map can hold (from views the relation model saw one at a time); the seen face lies on the
+    object's footprint, so a cell this near it is within the 0.6 m an `at` goal allows."""
+    import shapely
+
+    cfg = config or GoalSelectionConfig()
+    res = costmap.resolution
+    x0, y0, x1, y1 = instance.footprint.buffer(cfg.beside_m).bounds
+    lo = np.maximum(costmap.world_to_cell(np.array([x0, y0])), 0)
+    hi = np.minimum(costmap.world_to_cell(np.array([x1, y1])) + 1, costmap.shape)
+    if (hi <= lo).any():
+        return None
+    ii, jj = np.mgrid[lo[0]:hi[0], lo[1]:hi[1]]
+    xy = costmap.cell_to_world(np.stack([ii.ravel(), jj.ravel()], axis=1))
+    sub = costmap.cost[lo[0]:hi[0], lo[1]:hi[1]].ravel()
+    ok = (sub < cfg.max_goal_cost) | ((sub == NO_INFORMATION) & cfg.allow_unknown)
+    ok &= shapely.dwithin(instance.footprint, shapely.points(xy), cfg.beside_m)
+    if not ok.any():
+        return None
+    d = np.where(ok, np.hypot(xy[:, 0] - robot_pose.x, xy[:, 1] - robot_pose.y)
+                 + np.where(sub == NO_INFORMATION, cfg.unknown_penalty_m, 0.0), np.inf)
+    best = int(np.argmin(d))
+    gx, gy = xy[best]
+    c = instance.footprint.centroid
+    gi, gj = costmap.world_to_cell(np.array([gx, gy]))
+    r = max(1, int(round(0.5 * cfg.min_separation_m / res)))
+    near = costmap.affordance_in((slice(max(gi - r, 0), gi + r + 1), slice(max(gj - r, 0), gj + r + 1)))
+    return GoalCandidate(x=float(gx), y=float(gy), yaw=float(wrap_angle(math.atan2(c.y - gy, c.x - gx))),
+                         score=float(np.clip(near.max() if near.size else 0.0, 0.0, 1.0)), peak_xy=(float(gx), float(gy)),
+                         rank=0, mass_xy=(float(c.x), float(c.y)), goal_cost=int(sub[best]),
+                         offset_m=float(np.hypot(gx - c.x, gy - c.y)), source="instance")
 
 
 Action = Literal["accept", "look_around", "look_closer", "refuse"]

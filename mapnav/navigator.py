@@ -30,11 +30,12 @@ from mapnav.control.checkers import GoalChecker, ProgressChecker
 from mapnav.control.follower import RegulatedPurePursuit
 from mapnav.control.recoveries import default_recoveries
 from mapnav.geometry import wrap_angle
-from mapnav.goals import ACCEPT, LOOK_AROUND, LOOK_CLOSER, Decision, GoalCandidate, between_goal, select_goals
+from mapnav.goals import (ACCEPT, LOOK_AROUND, LOOK_CLOSER, Decision, GoalCandidate, between_goal, instance_goal,
+                          select_goals)
 from mapnav.grounding import Grounder, Heatmap
 from mapnav.mapping.costmap import CostMap
 from mapnav.nav.config import NavConfig
-from mapnav.nav.decision import (NavDecision, bearing, best_view_score, between_categories, closer_look_done,
+from mapnav.nav.decision import (NavDecision, bearing, best_view_score, closer_look_done, referent_relation,
                                  view_relative_relation)
 from mapnav.nav.drive import Fallback, Leg, fade_reason, goal_blocked, is_fading, moved_m, should_refine
 from mapnav.nav.result import (FAILED, REACHED, REFUSED, EpisodeResult, candidate_rows, driven_length,
@@ -44,6 +45,7 @@ from mapnav.tasks.spec import RELATIONS
 
 __all__ = ["FAILED", "REACHED", "REFUSED", "EpisodeResult", "NavConfig", "NavDecision", "Navigator"]
 
+TURN_STALL_S, TURN_STALL_RAD = 2.0, 0.05  # a turn in place that gains less than this in that long has stalled
 REPLAN_WATCHDOG_S = 60.0  # wall seconds of search before the longer replan gives up (50,000 iterations: ~3.4 s idle)
 
 
@@ -75,8 +77,9 @@ class Navigator:
         self._view_relative: str | None = None  # the instruction's relation when it is view-relative
         self._anchor_view: tuple[float, float, np.ndarray | None] = (-1.0, 0.0, None)  # (confidence, t, support)
         self._left_start = False  # the robot drove off before the goal was chosen (a closer look)
-        self._between: tuple[str, str] | None = None  # a between instruction's two categories
-        self.referents = None  # mapping.referents.ReferentLayer of a between instruction's objects
+        self._referent: tuple[str, tuple[str, ...]] | None = None  # (between | nearest | farthest, categories)
+        self.referents = None  # mapping.referents.ReferentLayer of those categories
+        self._start = env.pose
 
     # ---- the episode ---------------------------------------------------------------------------
 
@@ -108,12 +111,13 @@ class Navigator:
         if self._view_relative is not None and RELATIONS[self._view_relative].heading_relative:
             # "ahead" is where the robot faces: a confident first view is the one that means it
             self.policy = replace(self.policy, look_around_first=False)
-        if self.config.goals.between_from_map:
-            self._between = between_categories(self.grounder, self._instruction)
-        if self._between is not None:
+        self._start = self.env.pose
+        if self.config.goals.goals_from_referents:
+            self._referent = referent_relation(self.grounder, self._instruction)
+        if self._referent is not None:
             from mapnav.mapping.referents import ReferentLayer
 
-            self.referents = ReferentLayer(self.costmap, self._between)
+            self.referents = ReferentLayer(self.costmap, self._referent[1])
         cands, decision, grounding_ms = self._decide(r)
         r.confidence = round(float(decision.best_score), 4)
         r.candidates = candidate_rows(cands)
@@ -183,7 +187,9 @@ class Navigator:
         seen = 0.0
         start_yaw = self.env.pose.yaw
         for yaw in self.policy.look_around_yaws(start_yaw):
-            self._turn_to(yaw)
+            if not self._turn_to(yaw):
+                self._event("looking around stopped: the base does not turn or the time is up", "WARN")
+                return seen
             seen = max(seen, self.observe_and_ground().confidence)
         self._turn_to(start_yaw)
         return seen
@@ -245,7 +251,8 @@ class Navigator:
                 if r.planned_length == 0.0:
                     r.planned_length = round(float(res.length_m), 3)
                 r.goal_xy = (round(cand.x, 3), round(cand.y, 3))
-                gap = ", the gap of two objects on the map" if cand.source == "gap" else ""
+                gap = {"gap": ", the gap of two objects on the map", "instance": ", beside the instance on the map"}.get(
+                    cand.source, "")
                 self._event(f"planned {res.length_m:.2f} m to candidate #{cand.rank} "
                             f"({cand.x:.2f}, {cand.y:.2f}){gap} score {cand.score:.2f} in {res.planning_ms:.0f} ms")
                 self._goal(cand, "chosen")
@@ -316,6 +323,8 @@ class Navigator:
         if faded is not None:
             raise Fallback(faded, "faded")
         leg.support = max(leg.support, now)
+        if self._follow_the_map(leg):
+            return True
         blocked = goal_blocked(self.costmap.cost_at((cand.x, cand.y)))
         near = math.hypot(cand.x - pose.x, cand.y - pose.y) <= cfg.refine_within_m
         if should_refine(blocked, near, leg, cfg.max_refinements):
@@ -325,8 +334,7 @@ class Navigator:
             if res is not None and res.success:
                 leg.refinements += 0 if blocked else 1
                 leg.moves += 1
-                how = ("re-placed off the obstacle" if blocked else
-                       "moved to the gap of two objects on the map" if new.source != cand.source else "refined")
+                how = "re-placed off the obstacle" if blocked else "refined"
                 self._event(f"goal {how} to ({new.x:.2f}, {new.y:.2f}), {moved_m(cand, new):.2f} m from the last")
                 self._goal(new, "refined")
                 leg.cand, leg.path = new, res.path
@@ -342,6 +350,33 @@ class Navigator:
             leg.path = res.path
             self.follower.reset()
         return False
+
+    def _follow_the_map(self, leg: Leg) -> bool:
+        """Move the goal to where the map's instances now place it (a between's gap, the nearest crate),
+        when that is elsewhere: the map grows and corrects itself on the way (an instance perceived from
+        afar can fade as closer views come in), and its placement supersedes a peak's guess. True: the
+        leg starts over with the new goal."""
+        if self.referents is None or leg.moves >= 2 * self.config.max_refinements:
+            return False
+        cands = self.candidates(exclude=leg.exclude)
+        if not cands or cands[0].source == "peak":
+            return False
+        new, cand = cands[0], leg.cand
+        if cand.source != "peak" and moved_m(cand, new) <= self.config.goals.min_separation_m:
+            return False  # the same placement, drifting: refinement's business
+        if not self.reachable(new):
+            return False
+        res = self.plan(new)
+        if not res.success:
+            return False
+        leg.moves += 1
+        self._event(f"goal moved to where the map's instances place it ({new.source}): ({new.x:.2f}, {new.y:.2f}), "
+                    f"{moved_m(cand, new):.2f} m from the last")
+        new = replace(new, rank=cand.rank)
+        self._goal(new, "refined")
+        leg.cand, leg.path = new, res.path
+        self.follower.reset()
+        return True
 
     def _recover(self, leg: Leg, progress: ProgressChecker, recoveries) -> None:
         """No progress: run the next recovery behaviour, look again and replan (Fallback after too many)."""
@@ -372,11 +407,7 @@ class Navigator:
         round the cone three times and the robot clipped it).
         """
         sep = self.config.goals.min_separation_m
-        cands = self.candidates()
-        if cands and cands[0].source == "gap" and cand.source != "gap":
-            # the map now holds both objects of a between: their gap replaces the peak's guess
-            return replace(cands[0], rank=cand.rank) if self.reachable(cands[0]) else None
-        same = [c for c in cands
+        same = [c for c in self.candidates()
                 if math.hypot(c.peak_xy[0] - cand.peak_xy[0], c.peak_xy[1] - cand.peak_xy[1]) < sep]
         if not same:
             return None
@@ -445,12 +476,28 @@ class Navigator:
     def candidates(self, exclude: list[tuple[float, float]] = ()) -> list[GoalCandidate]:
         cands = select_goals(self.costmap, self.env.pose, self.config.goals)
         sep = self.config.goals.min_separation_m
-        if self.referents is not None and cands:  # the gap of the map's pair first, the fused peaks after it
-            gap = between_goal(self.costmap, self.referents, self._between, self.env.pose, self.config.goals)
-            if gap is not None:
-                rest = [c for c in cands if math.hypot(c.peak_xy[0] - gap.x, c.peak_xy[1] - gap.y) >= sep]
-                cands = [gap] + [replace(c, rank=k + 1) for k, c in enumerate(rest)]
+        if self.referents is not None and cands:  # the map's instances place the goal first, the fused peaks after it
+            placed = self._referent_goal()
+            if placed is not None:
+                rest = [c for c in cands if math.hypot(c.peak_xy[0] - placed.x, c.peak_xy[1] - placed.y) >= sep]
+                cands = [placed] + [replace(c, rank=k + 1) for k, c in enumerate(rest)]
         return [c for c in cands if all(math.hypot(c.peak_xy[0] - x, c.peak_xy[1] - y) >= sep for x, y in exclude)]
+
+    def _referent_goal(self) -> GoalCandidate | None:
+        """The goal the map's perceived instances place: the pair's gap for between, beside the instance
+        whose centre is nearest / farthest from where the instruction was given for nearest / farthest."""
+        relation, cats = self._referent
+        cfg = self.config.goals
+        if relation == "between":
+            return between_goal(self.costmap, self.referents, cats, self.env.pose, cfg,
+                                stop_short_m=self.config.goal_tolerance_m)
+        found = self.referents.instances(cats[0], cfg.referent_min_evidence, cfg.referent_min_cells)
+        if not found:
+            return None
+        sx, sy = self._start.xy
+        rng = [math.hypot(i.footprint.centroid.x - sx, i.footprint.centroid.y - sy) for i in found]
+        pick = found[int(np.argmin(rng) if relation == "nearest" else np.argmax(rng))]
+        return instance_goal(self.costmap, pick, self.env.pose, cfg)
 
     def reachable(self, cand: GoalCandidate) -> bool:
         """Whether the candidate's cell connects to the robot's through traversable cells (free,
@@ -520,15 +567,27 @@ class Navigator:
         self._result.trajectory.append((round(self.env.time, 4), p.x, p.y, p.yaw))
         for o in self.observers:
             o.on_pose(self.env.time, p.x, p.y, p.yaw, v, omega)
+        if self.env.tipped:  # whatever the base was doing: driving, turning to look, recovering
+            raise RuntimeError("the robot tipped over")
 
-    def _turn_to(self, yaw: float) -> None:
-        """Rotate in place to `yaw` (proportional, saturated), bounded in time."""
+    def _turn_to(self, yaw: float) -> bool:
+        """Rotate in place to `yaw` (proportional, saturated), bounded in time; False when the time is up
+        or the base does not turn (TURN_STALL_S of commanded turning without TURN_STALL_RAD of rotation)."""
+        stall_steps = max(1, round(TURN_STALL_S / self.config.control_dt))
+        yaws: list[float] = []
         for _ in range(int(2 * math.pi / (self.max_omega * self.config.control_dt)) + 20):
             err = wrap_angle(yaw - self.env.pose.yaw)
-            if abs(err) < 0.05 or self._time_left() <= 0:
+            if abs(err) < 0.05:
                 break
+            if self._time_left() <= 0:
+                return False
+            yaws.append(self.env.pose.yaw)
+            if len(yaws) > stall_steps and abs(wrap_angle(yaws[-1] - yaws[-1 - stall_steps])) < TURN_STALL_RAD:
+                self._step(0.0, 0.0)
+                return False
             self._step(0.0, float(np.clip(2.5 * err, -self.max_omega, self.max_omega)))
         self._step(0.0, 0.0)
+        return True
 
     def _time_left(self) -> float:
         self._check_wall()

@@ -7,6 +7,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 from mapnav.episodes.runner import WALL_CLOCK_FIELDS
 
 MAPNAV = [sys.executable, "-m", "mapnav.cli"]
@@ -34,9 +36,10 @@ def test_smoke_suite_end_to_end_and_same_rows_with_two_workers(tmp_path: Path):
     rows = _rows(tmp_path / "w1")
     between = rows["smoke-between"]
     assert between["success"] and between["distance_to_region"] == 0.0 and between["collisions"] == 0
-    # SPL = l / max(l, p) with the row's own l and p (success).
-    assert between["spl"] == round(between["shortest_path_length"] / max(between["shortest_path_length"],
-                                                                          between["path_length"]), 4)
+    # SPL = l / max(l, p) with the row's own l and p (success); l and p are stored rounded, so the last
+    # digit may differ by one
+    assert between["spl"] == pytest.approx(between["shortest_path_length"] / max(between["shortest_path_length"],
+                                                                                 between["path_length"]), abs=2e-4)
     assert rows["smoke-refuse"]["outcome"] == "refused" and rows["smoke-refuse"]["spl"] is None
     for f in ("summary.json", "report.md", "plots/success_by_relation.png"):
         assert (tmp_path / "w1" / f).is_file(), f

@@ -4,7 +4,7 @@ import numpy as np
 from shapely.geometry import Point, box
 
 from mapnav.geometry import Pose2D
-from mapnav.goals import GoalSelectionConfig, between_goal
+from mapnav.goals import GoalSelectionConfig, between_goal, instance_goal
 from mapnav.mapping import CostMap
 from mapnav.mapping.referents import ReferentLayer
 from mapnav.tasks.regions import strip_between
@@ -74,3 +74,27 @@ def test_between_goal_needs_two_instances_and_a_gap_the_robot_fits():
     f = make_frame(boxes=tight)
     cm, layer = _layer([(f, _heats(f, {0: 0.9, 1: 0.9}))])
     assert between_goal(cm, layer, ("box", "box"), Pose2D(0.0, 0.0, 0.0)) is None
+
+
+def test_instance_goal_stands_beside_the_instance_on_the_robots_side():
+    f = make_frame(boxes=[LEFT, RIGHT])
+    cm, layer = _layer([(f, _heats(f, {0: 0.9, 1: 0.9}))])
+    (inst, _) = sorted(layer.instances("box", 0.45, 5), key=lambda i: -i.footprint.centroid.y)  # the left crate
+    goal = instance_goal(cm, inst, Pose2D(0.0, 0.0, 0.0), GoalSelectionConfig())
+    assert goal is not None and goal.source == "instance"
+    crate = box(3.0, 0.6, 3.4, 1.0)
+    assert crate.distance(Point(goal.x, goal.y)) <= 0.6  # inside the 0.6 m an `at` goal allows
+    assert goal.x < 3.0  # on the near side, not round the back
+    assert cm.cost_at((goal.x, goal.y)) < GoalSelectionConfig().max_goal_cost
+
+
+def test_referent_relation_reads_between_nearest_and_farthest_only():
+    from mapnav.grounding import Grounder
+    from mapnav.nav.decision import referent_relation
+
+    words = Grounder()  # understands nothing: the task parser reads the words
+    assert referent_relation(words, "free space between the sweepers") == ("between", ("sweeper", "sweeper"))
+    assert referent_relation(words, "go to the closest traffic cone") == ("nearest", ("cone",))
+    assert referent_relation(words, "the farthest box") == ("farthest", ("box",))
+    assert referent_relation(words, "stop in front of the sweeper") is None
+    assert referent_relation(words, "go to the grand piano") is None  # nothing in the catalogue

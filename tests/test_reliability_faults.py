@@ -92,6 +92,8 @@ def test_stuck_robot_recovers_then_gives_the_candidate_up():
     r = _run_with_fault(load_world("sweepers"), "free space between the sweepers", hold,
                         NavConfig(max_time_s=30, max_recoveries=1))
     assert r.outcome == FAILED
+    assert any("looking around stopped" in e for e in r.events), r.events  # a stalled turn ends the turn
+    assert r.sim_time_s < 25.0  # not the whole time limit spent turning on the spot
     assert any("recovery" in e for e in r.events), r.events
     assert any(f["reason"] == "stuck after 1 recoveries" for f in r.fallbacks), r.fallbacks
     assert r.path_length < 0.3

@@ -70,9 +70,10 @@ goals:                    # goal candidates from the fused affordance (mapnav.go
   interior_margin_m: 0.35 # metres; goals prefer to sit this deep inside the region's core
   interior_weight: 3.0    # metres added per metre a cell lies less than interior_margin_m inside
   core_fraction: 0.8      # the core: cells at least this fraction of the peak
-  between_from_map: true  # "between": the goal in the gap of two named objects the map perceived
-  referent_min_evidence: 0.45  # ... cells whose fused heatmap of the category is at least this
+  goals_from_referents: true  # between / nearest / farthest: the goal from a map of the named objects ...
+  referent_min_evidence: 0.45  # ... whose cells' fused heatmap of the category is at least this
   referent_min_cells: 5   # ... in groups of at least this many cells
+  beside_m: 0.45          # metres; a nearest / farthest goal stands this near the instance's seen footprint
 
 refusal:                  # when to look around, look closer, or refuse (mapnav.goals.RefusalPolicy)
   threshold: null         # peak confidence to accept; null: the grounder's own (calibrated with its weights)

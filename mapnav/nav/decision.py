@@ -60,10 +60,13 @@ def view_relative_relation(grounder: Grounder, instruction: str) -> str | None:
     return relation if info is not None and info.view_relative else None
 
 
-def between_categories(grounder: Grounder, instruction: str) -> tuple[str, str] | None:
-    """The two categories of a "between A and B" instruction (A == B for "between the two crates"), as
-    the grounder understood them (else the task parser); None for any other relation or an object
-    outside the catalogue."""
+REFERENT_RELATIONS = ("between", "nearest", "farthest")  # relations whose goal the map's instances place
+
+
+def referent_relation(grounder: Grounder, instruction: str) -> tuple[str, tuple[str, ...]] | None:
+    """(relation, categories) of an instruction whose goal depends on which instances stand where:
+    between A and B (A == B for "between the two crates"), the nearest / farthest C; as the grounder
+    understood it (else the task parser). None for any other relation or an object outside the catalogue."""
     from mapnav.sim.categories import CATEGORIES
     from mapnav.tasks.phrasings import parse
     from mapnav.tasks.spec import category_of
@@ -73,7 +76,7 @@ def between_categories(grounder: Grounder, instruction: str) -> tuple[str, str] 
     if relation is None:
         spec = parse(instruction)
         relation, objects = (spec.relation, tuple(spec.objects)) if spec is not None else (None, ())
-    if relation != "between" or len(objects) != 2:
+    if relation not in REFERENT_RELATIONS or len(objects) != (2 if relation == "between" else 1):
         return None
     cats = tuple(category_of(o) for o in objects)
-    return (cats[0], cats[1]) if all(c in CATEGORIES for c in cats) else None
+    return (relation, cats) if all(c in CATEGORIES for c in cats) else None

@@ -38,7 +38,8 @@ class GoalCandidate:
     goal_cost: int = 0  # costmap value at the goal cell (255 = unknown)
     offset_m: float = 0.0  # how far the goal was moved from the mass centroid
     source: str = "peak"  # peak: an affordance peak (select_goals); gap: a perceived pair's gap (between_goal);
-    # instance: beside the perceived instance a nearest / farthest names (instance_goal)
+    # instance: beside the perceived instance a nearest / farthest names (instance_goal); side: in the side box
+    # of the perceived instances (side_goal)
 
     @property
     def pose(self) -> Pose2D:
@@ -93,6 +94,7 @@ class GoalSelectionConfig:
     core_fraction: float = 0.8
     goals_from_referents: bool = True  # between / nearest / farthest goals from the map's perceived instances
     beside_m: float = 0.45  # an instance goal stands within this of the perceived footprint
+    side_from_map: bool = False  # left/right of, in front of, behind: the goal in the side box of the map's instances
     referent_min_evidence: float = 0.45  # fused heat an obstacle cell needs to count as a named object
     referent_min_cells: int = 5  # and a perceived instance this many such cells (fewer: a lit fragment)
 
@@ -316,6 +318,58 @@ def instance_goal(costmap: CostMap, instance, robot_pose: Pose2D,
                          score=float(np.clip(near.max() if near.size else 0.0, 0.0, 1.0)), peak_xy=(float(gx), float(gy)),
                          rank=0, mass_xy=(float(c.x), float(c.y)), goal_cost=int(sub[best]),
                          offset_m=float(np.hypot(gx - c.x, gy - c.y)), source="instance")
+
+
+def side_goal(costmap: CostMap, referents, side: str, category: str, start: Pose2D, robot_pose: Pose2D,
+              config: GoalSelectionConfig | None = None) -> GoalCandidate | None:
+    """A goal for "left of / right of / in front of / behind C" in the goal specs' side boxes
+    (`regions.side_box`) of the perceived instances of C, their footprints completed behind the seen face
+    (`referents.completed_footprint`), seen from `start`: of the box's acceptable cells at least
+    `interior_margin_m` inside it (else its deepest), the one where the fused affordance, lightly
+    smoothed, is highest; None when the map holds no instance. Why: the relation stream places a side
+    goal from one view, and one a few centimetres outside the box is a miss."""
+    import cv2
+    import shapely
+    from shapely.ops import unary_union
+
+    from mapnav.mapping.referents import completed_footprint
+    from mapnav.tasks.regions import side_box
+
+    cfg = config or GoalSelectionConfig()
+    found = referents.instances(category, cfg.referent_min_evidence, cfg.referent_min_cells)
+    if not found:
+        return None
+    region = unary_union([side_box(completed_footprint(i, start.xy), start, side) for i in found])
+    if region.is_empty:
+        return None
+    res = costmap.resolution
+    x0, y0, x1, y1 = region.bounds
+    lo = np.maximum(costmap.world_to_cell(np.array([x0, y0])) - 1, 0)
+    hi = np.minimum(costmap.world_to_cell(np.array([x1, y1])) + 2, costmap.shape)
+    if (hi <= lo).any():
+        return None
+    ii, jj = np.mgrid[lo[0]:hi[0], lo[1]:hi[1]]
+    xy = costmap.cell_to_world(np.stack([ii.ravel(), jj.ravel()], axis=1))
+    inside = shapely.contains_xy(region, xy[:, 0], xy[:, 1]).reshape(ii.shape)
+    sub = costmap.cost[lo[0]:hi[0], lo[1]:hi[1]]
+    ok = inside & ((sub < cfg.max_goal_cost) | ((sub == NO_INFORMATION) & cfg.allow_unknown))
+    if not ok.any():
+        return None
+    depth = cv2.distanceTransform(np.pad(inside.astype(np.uint8), 1), cv2.DIST_L2, 3)[1:-1, 1:-1] * res
+    deep = ok & (depth >= min(cfg.interior_margin_m, float(depth[ok].max())))
+    aff = costmap.affordance_in((slice(int(lo[0]), int(hi[0])), slice(int(lo[1]), int(hi[1]))))
+    sigma = cfg.smooth_sigma_m / res
+    smooth = cv2.GaussianBlur(aff, (0, 0), sigma) if sigma > 0.3 else aff
+    d = np.hypot(xy[:, 0] - robot_pose.x, xy[:, 1] - robot_pose.y).reshape(ii.shape)
+    key = np.where(deep, smooth - 1e-3 * d, -np.inf).ravel()
+    best = int(np.argmax(key))
+    gx, gy = xy[best]
+    gi, gj = int(ii.ravel()[best]), int(jj.ravel()[best])
+    c = region.centroid
+    return GoalCandidate(x=float(gx), y=float(gy), yaw=float(wrap_angle(math.atan2(gy - robot_pose.y, gx - robot_pose.x))),
+                         score=float(np.clip(aff.ravel()[best], 0.0, 1.0)), peak_xy=(float(gx), float(gy)), rank=0,
+                         mass_xy=(float(c.x), float(c.y)), goal_cost=int(costmap.cost[gi, gj]),
+                         offset_m=float(np.hypot(gx - c.x, gy - c.y)), source="side")
 
 
 Action = Literal["accept", "look_around", "look_closer", "refuse"]

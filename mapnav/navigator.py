@@ -31,12 +31,12 @@ from mapnav.control.follower import RegulatedPurePursuit
 from mapnav.control.recoveries import default_recoveries
 from mapnav.geometry import wrap_angle
 from mapnav.goals import (ACCEPT, LOOK_AROUND, LOOK_CLOSER, Decision, GoalCandidate, between_goal, instance_goal,
-                          select_goals)
+                          select_goals, side_goal)
 from mapnav.grounding import Grounder, Heatmap
 from mapnav.mapping.costmap import CostMap
 from mapnav.nav.config import NavConfig
-from mapnav.nav.decision import (NavDecision, bearing, best_view_score, closer_look_done, referent_relation,
-                                 view_relative_relation)
+from mapnav.nav.decision import (REFERENT_RELATIONS, SIDE_RELATIONS, NavDecision, bearing, best_view_score,
+                                 closer_look_done, referent_relation, view_relative_relation)
 from mapnav.nav.drive import Fallback, Leg, fade_reason, goal_blocked, is_fading, moved_m, should_refine
 from mapnav.nav.result import (FAILED, REACHED, REFUSED, EpisodeResult, candidate_rows, driven_length,
                                fallback_row, no_goal_reason)
@@ -113,7 +113,8 @@ class Navigator:
             self.policy = replace(self.policy, look_around_first=False)
         self._start = self.env.pose
         if self.config.goals.goals_from_referents:
-            self._referent = referent_relation(self.grounder, self._instruction)
+            sides = SIDE_RELATIONS if self.config.goals.side_from_map else ()
+            self._referent = referent_relation(self.grounder, self._instruction, REFERENT_RELATIONS + sides)
         if self._referent is not None:
             from mapnav.mapping.referents import ReferentLayer
 
@@ -491,6 +492,8 @@ class Navigator:
         if relation == "between":
             return between_goal(self.costmap, self.referents, cats, self.env.pose, cfg,
                                 stop_short_m=self.config.goal_tolerance_m)
+        if relation in SIDE_RELATIONS:
+            return side_goal(self.costmap, self.referents, relation, cats[0], self._start, self.env.pose, cfg)
         found = self.referents.instances(cats[0], cfg.referent_min_evidence, cfg.referent_min_cells)
         if not found:
             return None

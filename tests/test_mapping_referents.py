@@ -98,3 +98,23 @@ def test_referent_relation_reads_between_nearest_and_farthest_only():
     assert referent_relation(words, "the farthest box") == ("farthest", ("box",))
     assert referent_relation(words, "stop in front of the sweeper") is None
     assert referent_relation(words, "go to the grand piano") is None  # nothing in the catalogue
+
+
+def test_side_goal_stands_in_the_specs_side_box_of_the_completed_footprint():
+    from mapnav.goals import side_goal
+    from mapnav.mapping.referents import completed_footprint
+    from mapnav.tasks.regions import side_box
+
+    crate = (3.0, -0.25, 0.0, 3.5, 0.25, 0.5)  # the catalogue's 0.5 m box, its near face seen at x = 3
+    f = make_frame(boxes=[crate])
+    cm, layer = _layer([(f, _heats(f, {0: 0.9}))])
+    (inst,) = layer.instances("box", 0.45, 5)
+    start = Pose2D(0.0, 0.0, 0.0)
+    done = completed_footprint(inst, start.xy)
+    assert done.bounds[2] > 3.4 and abs(done.centroid.x - 3.25) < 0.1  # the hidden depth filled in
+    true = box(3.0, -0.25, 3.5, 0.25)
+    for side in ("behind", "left_of"):
+        goal = side_goal(cm, layer, side, "box", start, start, GoalSelectionConfig())
+        assert goal is not None and goal.source == "side"
+        assert side_box(true, start, side).contains(Point(goal.x, goal.y)), (side, goal)
+    assert side_goal(cm, ReferentLayer(cm, ("box",)), "behind", "box", start, start) is None  # nothing perceived

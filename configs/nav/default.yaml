@@ -74,6 +74,7 @@ goals:                    # goal candidates from the fused affordance (mapnav.go
   referent_min_evidence: 0.45  # ... whose cells' fused heatmap of the category is at least this
   referent_min_cells: 5   # ... in groups of at least this many cells
   beside_m: 0.45          # metres; a nearest / farthest goal stands this near the instance's seen footprint
+  side_from_map: false    # left/right of, in front of, behind: the goal in the side box of the map's instances
 
 refusal:                  # when to look around, look closer, or refuse (mapnav.goals.RefusalPolicy)
   threshold: null         # peak confidence to accept; null: the grounder's own (calibrated with its weights)

@@ -112,3 +112,33 @@ class ReferentLayer:
             footprint = MultiPoint([tuple(p) for p in xy]).convex_hull.buffer(res / 2.0, join_style="mitre")
             out.append(PerceivedInstance(category, footprint, float(ev[ii, jj].mean()), int(len(ii))))
         return out
+
+
+def completed_footprint(instance: PerceivedInstance, from_xy) -> object:
+    """The instance's footprint with the depth its seen face hides, seen from `from_xy`: a round object
+    is a disc of its category's solid radius behind the face, a box as deep as the category's shorter
+    side, as wide as the face. Why: "behind the chair" starts at the chair's far side, which no view
+    from the start shows (the composed grounder completes a view's footprints the same way)."""
+    from shapely import affinity
+    from shapely.geometry import Point, box
+
+    from mapnav.sim.categories import CATEGORIES
+
+    cat = CATEGORIES[instance.category]
+    fp = instance.footprint
+    c = np.array([fp.centroid.x, fp.centroid.y])
+    ray = c - np.asarray(from_xy, dtype=np.float64)
+    ray = ray / max(float(np.linalg.norm(ray)), 1e-9)
+    across = np.array([-ray[1], ray[0]])
+    xy = np.asarray(fp.exterior.coords)
+    near = float(((xy - c) @ ray).min())
+    if cat.footprint == "circle":
+        r = cat.solid_scale * max(cat.size[0], cat.size[1]) / 2.0
+        centre = c + ray * (near + r)
+        return Point(*centre).buffer(r, quad_segs=16).union(fp).convex_hull
+    depth = min(cat.size[0], cat.size[1])
+    t = (xy - c) @ across
+    centre = c + ray * (near + depth / 2.0) + across * float((t.max() + t.min()) / 2.0)
+    rect = box(-depth / 2.0, -float(np.ptp(t)) / 2.0, depth / 2.0, float(np.ptp(t)) / 2.0)
+    rect = affinity.rotate(rect, float(np.arctan2(ray[1], ray[0])), origin=(0, 0), use_radians=True)
+    return affinity.translate(rect, *centre).union(fp).convex_hull

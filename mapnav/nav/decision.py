@@ -61,9 +61,11 @@ def view_relative_relation(grounder: Grounder, instruction: str) -> str | None:
 
 
 REFERENT_RELATIONS = ("between", "nearest", "farthest")  # relations whose goal the map's instances place
+SIDE_RELATIONS = ("left_of", "right_of", "in_front_of", "behind")  # ... and these, with goals.side_from_map
 
 
-def referent_relation(grounder: Grounder, instruction: str) -> tuple[str, tuple[str, ...]] | None:
+def referent_relation(grounder: Grounder, instruction: str,
+                      relations: tuple[str, ...] = REFERENT_RELATIONS) -> tuple[str, tuple[str, ...]] | None:
     """(relation, categories) of an instruction whose goal depends on which instances stand where:
     between A and B (A == B for "between the two crates"), the nearest / farthest C; as the grounder
     understood it (else the task parser). None for any other relation or an object outside the catalogue."""
@@ -76,7 +78,7 @@ def referent_relation(grounder: Grounder, instruction: str) -> tuple[str, tuple[
     if relation is None:
         spec = parse(instruction)
         relation, objects = (spec.relation, tuple(spec.objects)) if spec is not None else (None, ())
-    if relation not in REFERENT_RELATIONS or len(objects) != (2 if relation == "between" else 1):
+    if relation not in relations or len(objects) != (2 if relation == "between" else 1):
         return None
     cats = tuple(category_of(o) for o in objects)
     return (relation, cats) if all(c in CATEGORIES for c in cats) else None

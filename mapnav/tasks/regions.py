@@ -202,35 +202,40 @@ def evaluate_between(spec: GoalSpec, world: World, start: Pose2D) -> Region:
     return _finish(world, _strip_between(p, q), start, objects=(p.id, q.id), what=f"between {p.id} and {q.id}")
 
 
+def side_box(fp, start: Pose2D, side: str):
+    """The side rule on one footprint polygon (world metres), seen from `start`: the box beside it on
+    that side, SIDE_NEAR to SIDE_FAR from it, as long as its extent on that side. Shared by the goal
+    specs and the navigator's perceived footprints."""
+    from shapely.geometry import Polygon
+
+    c = np.array(fp.centroid.coords[0])
+    d = c - start.xy  # viewing direction; the start heading if the start is at the centre
+    n = float(np.linalg.norm(d))
+    d = d / n if n > 1e-9 else np.array([math.cos(start.yaw), math.sin(start.yaw)])
+    left = np.array([-d[1], d[0]])  # viewer's left
+    xy = np.asarray(fp.exterior.coords) - c
+    s, t = xy @ d, xy @ left  # footprint extent along the view and across it
+    s0, s1, t0, t1 = s.min(), s.max(), t.min(), t.max()
+    box_st = {  # (along-view range, across range) of the side box, relative to the centre
+        "in_front_of": ((s0 - SIDE_FAR, s0), (t0, t1)),
+        "behind": ((s1, s1 + SIDE_FAR), (t0, t1)),
+        "left_of": ((s0, s1), (t1, t1 + SIDE_FAR)),
+        "right_of": ((s0, s1), (t0 - SIDE_FAR, t0)),
+    }[side]
+    (a0, a1), (b0, b1) = box_st
+    corners = [c + a * d + b * left for a, b in [(a0, b0), (a1, b0), (a1, b1), (a0, b1)]]
+    shell = fp.buffer(SIDE_FAR, quad_segs=16).difference(fp.buffer(SIDE_NEAR, quad_segs=16))
+    return Polygon(corners).intersection(shell)
+
+
 def _side(side: str) -> Callable[[GoalSpec, World, Pose2D], Region]:
     """left_of / right_of / in_front_of / behind, egocentric from the start position."""
 
     def evaluate_side(spec: GoalSpec, world: World, start: Pose2D) -> Region:
-        from shapely.geometry import Polygon
         from shapely.ops import unary_union
 
-        pieces = []
         objs = _instances(world, spec.objects[0])
-        for o in objs:
-            fp = o.footprint()
-            c = np.array(fp.centroid.coords[0])
-            d = c - start.xy  # viewing direction; the start heading if the start is at the centre
-            n = float(np.linalg.norm(d))
-            d = d / n if n > 1e-9 else np.array([math.cos(start.yaw), math.sin(start.yaw)])
-            left = np.array([-d[1], d[0]])  # viewer's left
-            xy = np.asarray(fp.exterior.coords) - c
-            s, t = xy @ d, xy @ left  # footprint extent along the view and across it
-            s0, s1, t0, t1 = s.min(), s.max(), t.min(), t.max()
-            box_st = {  # (along-view range, across range) of the side box, relative to the centre
-                "in_front_of": ((s0 - SIDE_FAR, s0), (t0, t1)),
-                "behind": ((s1, s1 + SIDE_FAR), (t0, t1)),
-                "left_of": ((s0, s1), (t1, t1 + SIDE_FAR)),
-                "right_of": ((s0, s1), (t0 - SIDE_FAR, t0)),
-            }[side]
-            (a0, a1), (b0, b1) = box_st
-            corners = [c + a * d + b * left for a, b in [(a0, b0), (a1, b0), (a1, b1), (a0, b1)]]
-            shell = fp.buffer(SIDE_FAR, quad_segs=16).difference(fp.buffer(SIDE_NEAR, quad_segs=16))
-            pieces.append(Polygon(corners).intersection(shell))
+        pieces = [side_box(o.footprint(), start, side) for o in objs]
         ids = tuple(o.id for o in objs)
         seen = f"seen from ({start.x:.2f}, {start.y:.2f})"
         return _finish(world, unary_union(pieces), start, objects=ids,

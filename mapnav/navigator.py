@@ -105,7 +105,12 @@ class Navigator:
             o.on_end(r)
         return r
 
-    def _episode(self, r: EpisodeResult) -> None:
+    def begin(self, instruction: str) -> None:
+        """What the navigator reads in an instruction before its first view: the grounder's lazily-loaded
+        parts, whether the goal is view-relative, and which named objects it maps (`update_map`)."""
+        from mapnav.grounding import validate_instruction
+
+        self._instruction = validate_instruction(instruction)
         self.grounder.prepare([self._instruction])  # lazily-loaded parts (the text encoder) before the clock starts
         self._view_relative = view_relative_relation(self.grounder, self._instruction)
         if self._view_relative is not None and RELATIONS[self._view_relative].heading_relative:
@@ -119,6 +124,9 @@ class Navigator:
             from mapnav.mapping.referents import ReferentLayer
 
             self.referents = ReferentLayer(self.costmap, self._referent[1])
+
+    def _episode(self, r: EpisodeResult) -> None:
+        self.begin(self._instruction)
         cands, decision, grounding_ms = self._decide(r)
         r.confidence = round(float(decision.best_score), 4)
         r.candidates = candidate_rows(cands)
@@ -454,17 +462,15 @@ class Navigator:
     def observe_and_ground(self) -> Heatmap:
         frame = self.env.observe()
         heat = self.grounder.predict(frame, self._instruction)
-        if self.referents is not None:
-            self.referents.add(frame, self.grounder.referent_heatmaps(frame, self._instruction))
         for o in self.observers:
             o.on_frame(frame, heat)
         frozen = self._view_relative in self.config.anchor_frozen and (self.costmap.anchored is not None
                                                                       or self._left_start)
         if frozen:  # the goal keeps the meaning of the views where it was said: this one reveals obstacles only
-            self.costmap.update(frame)
+            self.update_map(frame)
         else:
             ground = self.grounder.predict_ground(frame, self._instruction)  # None: project the image heatmap
-            self.costmap.update(frame, heat.values, ground)
+            self.update_map(frame, heat.values, ground)
         self._last_ground_t = self.env.time
         if (self._view_relative and not frozen and self.costmap.anchored is None
                 and heat.confidence > self._anchor_view[0]):
@@ -473,6 +479,13 @@ class Navigator:
         for o in self.observers:
             o.on_costmap(self.costmap)
         return heat
+
+    def update_map(self, frame, heat_values: np.ndarray | None = None, ground=None) -> None:
+        """Fold one view into the maps: obstacles and affordance (the costmap), and where the named
+        objects stand (the referent layer, for a between / nearest / farthest instruction)."""
+        if self.referents is not None:
+            self.referents.add(frame, self.grounder.referent_heatmaps(frame, self._instruction))
+        self.costmap.update(frame, heat_values, ground)
 
     def candidates(self, exclude: list[tuple[float, float]] = ()) -> list[GoalCandidate]:
         cands = select_goals(self.costmap, self.env.pose, self.config.goals)

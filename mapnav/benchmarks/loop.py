@@ -7,7 +7,7 @@ in the same run (stages alternate round by round, so a busy machine slows all of
   (env.observe, 224 x 224);
 - the AHD decoder <= 20 % of the whole model forward (timed side by side; the decoder should be light next
   to the backbone), reported beside AHD / bilinear on the same backbone features;
-- the whole decision (render -> ground -> costmap update -> candidates -> reachability -> plan) <= 2.0x render;
+- the whole decision (render -> ground -> map update -> candidates -> reachability -> plan) <= 2.0x render;
 - median planning time of the navigator's planner <= 50 ms, path length within 10 % of grid A*'s;
 - peak RSS of a `mapnav goto` subprocess <= 1.5 GB (its real-time factor, simulated over wall seconds, beside it);
 - `mapnav eval` on 2 workers >= 1.7x faster than on 1 (a small subset of the standard suite, each run in its
@@ -162,6 +162,7 @@ def bench_world(case, grounder, trained: bool, frames: int, planner_names: list[
         env.reset(case.start_pose)
         cfg = NavConfig(seed=case.seed)
         nav = Navigator(env, grounder, cfg)
+        nav.begin(case.instruction)  # what the episode reads in the words first (the named objects it maps)
         current: dict[str, Any] = {}
         oracle = None if trained else OracleGrounder(world, env.pose, lambda: current["frame"], spec=case.spec)
         straight = np.array([[env.pose.x, env.pose.y], [env.pose.x + 5 * math.cos(env.pose.yaw),
@@ -187,7 +188,7 @@ def bench_world(case, grounder, trained: bool, frames: int, planner_names: list[
                 if len(xy):
                     loop_diff = max(loop_diff, float(np.abs(xy_loop - xy).max()))
                 n_points = len(xy)
-            _, t_update = _timed(lambda: nav.costmap.update(frame, map_heat, ground))
+            _, t_update = _timed(lambda: nav.update_map(frame, map_heat, ground))
             cands, t_cands = _timed(nav.candidates)
             t_reach = t_plan = t_grid = 0.0
             if cands:

@@ -59,7 +59,7 @@ def _bench(
 
 
 _STAGES = (("render", "camera render (env.observe, 224 x 224)"), ("grounding", "grounding (predict, batch 1)"),
-           ("projection", "projection to the ground (vectorised)"), ("costmap_update", "costmap update"),
+           ("projection", "projection to the ground (vectorised)"), ("costmap_update", "map update (costmap, named objects)"),
            ("candidates", "goal candidates"), ("reachable", "reachability check"),
            ("grid_build", "planner grid build (GridCostmap)"), ("planning", "planning (navigator: grid + plan)"),
            ("control_step", "control step (follower + env.step)"), ("decision", "decision (frame -> plan)"))

@@ -204,6 +204,23 @@ def select_goals(costmap: CostMap, robot_pose: Pose2D,
     return out
 
 
+def _cells_in(costmap: CostMap, bounds, pad: tuple[int, int]):
+    """The map cells of a world box (x0, y0, x1, y1) grown by pad = (cells before, cells after), clipped
+    to the map: (lo [2], ii [h, w], jj [h, w], cell centres xy [h * w, 2]), or None when nothing is left."""
+    x0, y0, x1, y1 = bounds
+    lo = np.maximum(costmap.world_to_cell(np.array([x0, y0])) - pad[0], 0)
+    hi = np.minimum(costmap.world_to_cell(np.array([x1, y1])) + pad[1], costmap.shape)
+    if (hi <= lo).any():
+        return None
+    ii, jj = np.mgrid[lo[0]:hi[0], lo[1]:hi[1]]
+    return lo, ii, jj, costmap.cell_to_world(np.stack([ii.ravel(), jj.ravel()], axis=1))
+
+
+def _score_at(costmap: CostMap, x: float, y: float, cfg: GoalSelectionConfig) -> float:
+    """A placed goal's score: the fused affordance near it, as `Navigator._peak_score_now` reads a peak's."""
+    return float(np.clip(costmap.affordance_near((x, y), 0.5 * cfg.min_separation_m), 0.0, 1.0))
+
+
 def between_goal(costmap: CostMap, referents, categories: tuple[str, str], robot_pose: Pose2D,
                  config: GoalSelectionConfig | None = None, stop_short_m: float = 0.0) -> GoalCandidate | None:
     """The goal of "between A and B" in the gap of two instances the map perceived (`ReferentLayer`),
@@ -242,17 +259,12 @@ def between_goal(costmap: CostMap, referents, categories: tuple[str, str], robot
     cost = costmap.cost
     for p, q in sorted(pairs, key=key):
         strip = strip_between(p.footprint, q.footprint)
-        if strip.is_empty:
+        cells = None if strip.is_empty else _cells_in(costmap, strip.bounds, (1, 2))
+        if cells is None:
             continue
-        x0, y0, x1, y1 = strip.bounds
-        lo = np.maximum(costmap.world_to_cell(np.array([x0, y0])) - 1, 0)
-        hi = np.minimum(costmap.world_to_cell(np.array([x1, y1])) + 2, costmap.shape)
-        if (hi <= lo).any():
-            continue
-        ii, jj = np.mgrid[lo[0]:hi[0], lo[1]:hi[1]]
-        xy = costmap.cell_to_world(np.stack([ii.ravel(), jj.ravel()], axis=1))
+        lo, ii, jj, xy = cells
         inside = shapely.contains_xy(strip, xy[:, 0], xy[:, 1]).reshape(ii.shape)
-        sub = cost[lo[0]:hi[0], lo[1]:hi[1]]
+        sub = cost[lo[0]:lo[0] + ii.shape[0], lo[1]:lo[1] + ii.shape[1]]
         unknown = (sub == NO_INFORMATION) & cfg.allow_unknown
         fits = inside & ((sub < INSCRIBED) | unknown)  # the robot's centre fits: the goal specs' free space
         if fits.sum() * res * res < MIN_BETWEEN_AREA:
@@ -274,10 +286,8 @@ def between_goal(costmap: CostMap, referents, categories: tuple[str, str], robot
                     break
         mid = (np.asarray(p.footprint.centroid.coords[0]) + np.asarray(q.footprint.centroid.coords[0])) / 2
         gi, gj = costmap.world_to_cell(np.array([gx, gy]))
-        r = max(1, int(round(0.5 * cfg.min_separation_m / res)))
-        near = costmap.affordance_in((slice(max(gi - r, 0), gi + r + 1), slice(max(gj - r, 0), gj + r + 1)))
         return GoalCandidate(x=float(gx), y=float(gy), yaw=float(wrap_angle(math.atan2(gy - robot_pose.y, gx - robot_pose.x))),
-                             score=float(np.clip(near.max() if near.size else 0.0, 0.0, 1.0)),
+                             score=_score_at(costmap, gx, gy, cfg),
                              peak_xy=(float(gx), float(gy)), rank=0, mass_xy=(float(mid[0]), float(mid[1])),
                              goal_cost=int(cost[gi, gj]), offset_m=float(np.hypot(gx - mid[0], gy - mid[1])),
                              source="gap")
@@ -293,15 +303,11 @@ def instance_goal(costmap: CostMap, instance, robot_pose: Pose2D,
     import shapely
 
     cfg = config or GoalSelectionConfig()
-    res = costmap.resolution
-    x0, y0, x1, y1 = instance.footprint.buffer(cfg.beside_m).bounds
-    lo = np.maximum(costmap.world_to_cell(np.array([x0, y0])), 0)
-    hi = np.minimum(costmap.world_to_cell(np.array([x1, y1])) + 1, costmap.shape)
-    if (hi <= lo).any():
+    cells = _cells_in(costmap, instance.footprint.buffer(cfg.beside_m).bounds, (0, 1))
+    if cells is None:
         return None
-    ii, jj = np.mgrid[lo[0]:hi[0], lo[1]:hi[1]]
-    xy = costmap.cell_to_world(np.stack([ii.ravel(), jj.ravel()], axis=1))
-    sub = costmap.cost[lo[0]:hi[0], lo[1]:hi[1]].ravel()
+    lo, ii, jj, xy = cells
+    sub = costmap.cost[lo[0]:lo[0] + ii.shape[0], lo[1]:lo[1] + ii.shape[1]].ravel()
     ok = (sub < cfg.max_goal_cost) | ((sub == NO_INFORMATION) & cfg.allow_unknown)
     ok &= shapely.dwithin(instance.footprint, shapely.points(xy), cfg.beside_m)
     if not ok.any():
@@ -311,11 +317,8 @@ def instance_goal(costmap: CostMap, instance, robot_pose: Pose2D,
     best = int(np.argmin(d))
     gx, gy = xy[best]
     c = instance.footprint.centroid
-    gi, gj = costmap.world_to_cell(np.array([gx, gy]))
-    r = max(1, int(round(0.5 * cfg.min_separation_m / res)))
-    near = costmap.affordance_in((slice(max(gi - r, 0), gi + r + 1), slice(max(gj - r, 0), gj + r + 1)))
     return GoalCandidate(x=float(gx), y=float(gy), yaw=float(wrap_angle(math.atan2(c.y - gy, c.x - gx))),
-                         score=float(np.clip(near.max() if near.size else 0.0, 0.0, 1.0)), peak_xy=(float(gx), float(gy)),
+                         score=_score_at(costmap, gx, gy, cfg), peak_xy=(float(gx), float(gy)),
                          rank=0, mass_xy=(float(c.x), float(c.y)), goal_cost=int(sub[best]),
                          offset_m=float(np.hypot(gx - c.x, gy - c.y)), source="instance")
 
@@ -343,13 +346,11 @@ def side_goal(costmap: CostMap, referents, side: str, category: str, start: Pose
     if region.is_empty:
         return None
     res = costmap.resolution
-    x0, y0, x1, y1 = region.bounds
-    lo = np.maximum(costmap.world_to_cell(np.array([x0, y0])) - 1, 0)
-    hi = np.minimum(costmap.world_to_cell(np.array([x1, y1])) + 2, costmap.shape)
-    if (hi <= lo).any():
+    cells = _cells_in(costmap, region.bounds, (1, 2))
+    if cells is None:
         return None
-    ii, jj = np.mgrid[lo[0]:hi[0], lo[1]:hi[1]]
-    xy = costmap.cell_to_world(np.stack([ii.ravel(), jj.ravel()], axis=1))
+    lo, ii, jj, xy = cells
+    hi = lo + np.array(ii.shape)
     inside = shapely.contains_xy(region, xy[:, 0], xy[:, 1]).reshape(ii.shape)
     sub = costmap.cost[lo[0]:hi[0], lo[1]:hi[1]]
     ok = inside & ((sub < cfg.max_goal_cost) | ((sub == NO_INFORMATION) & cfg.allow_unknown))

@@ -451,11 +451,7 @@ class Navigator:
 
     def _peak_score_now(self, cand: GoalCandidate) -> float:
         """The fused layer's best within half the peak separation of `cand`'s peak."""
-        cm = self.costmap
-        i, j = cm.world_to_cell(cand.peak_xy)
-        r = max(1, int(round(0.5 * self.config.goals.min_separation_m / cm.resolution)))
-        near = cm.affordance_in((slice(max(i - r, 0), i + r + 1), slice(max(j - r, 0), j + r + 1)))
-        return float(near.max()) if near.size else 0.0
+        return self.costmap.affordance_near(cand.peak_xy, 0.5 * self.config.goals.min_separation_m)
 
     # ---- perception and the map ----------------------------------------------------------------
 

@@ -229,6 +229,14 @@ class CostMap:
             out *= self.anchored[window]
         return out
 
+    def affordance_near(self, xy_world, radius_m: float) -> float:
+        """The fused affordance's best within `radius_m` (a square of at least one cell each way) of the
+        cell of `xy_world`: what a goal's peak scores now."""
+        i, j = self.world_to_cell(xy_world)
+        r = max(1, int(round(radius_m / self.resolution)))
+        near = self.affordance_in((slice(max(i - r, 0), i + r + 1), slice(max(j - r, 0), j + r + 1)))
+        return float(near.max()) if near.size else 0.0
+
     def view_support(self, fraction: float) -> np.ndarray | None:
         """bool [H, W]: cells where the last fused view's heat is >= fraction x that view's hottest
         cell (None before any view, or when the view saw nothing hot)."""

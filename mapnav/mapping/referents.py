@@ -42,6 +42,7 @@ class ReferentLayer:
         self.categories = tuple(dict.fromkeys(categories))
         self._sum = {c: np.zeros(costmap.shape, dtype=np.float32) for c in self.categories}
         self._weight = np.zeros(costmap.shape, dtype=np.float32)  # shared: object pixels seen there
+        self._box: tuple[int, int, int, int] | None = None  # rows, cols (half-open) holding every seen cell
 
     def add(self, frame, heats: dict[str, np.ndarray]) -> None:
         """Fold one view in: heats[category] float [H, W] in [0, 1] (any resolution) for the view's
@@ -66,6 +67,10 @@ class ReferentLayer:
         weight = np.zeros(len(cells), dtype=np.float32)  # per cell: the view's best (nearest) pixel weight
         np.maximum.at(weight, inv, (1.0 / (1.0 + (rng[obj][inside] / cfg.affordance_range_scale) ** 2)).astype(np.float32))
         self._weight.reshape(-1)[cells] += weight
+        i, j = np.divmod(cells, cm.width)
+        box = (int(i.min()), int(i.max()) + 1, int(j.min()), int(j.max()) + 1)
+        old = self._box or box
+        self._box = (min(old[0], box[0]), max(old[1], box[1]), min(old[2], box[2]), max(old[3], box[3]))
         for cat in self.categories:
             if cat not in heats:
                 continue
@@ -80,17 +85,15 @@ class ReferentLayer:
         return np.where(wsum > 0, self._sum[category][window] / np.maximum(wsum, 1e-9), 0.0).astype(np.float32)
 
     def instances(self, category: str, min_evidence: float, min_cells: int = 3) -> list[PerceivedInstance]:
-        """The perceived instances of `category`: groups of occupied cells whose evidence is at least
+        """The perceived instances of `category`: groups of object cells whose evidence is at least
         `min_evidence` (and half the category's best), MERGE_CELLS apart at most, with `min_cells` or more."""
         import cv2
         from shapely.geometry import MultiPoint
 
         cm = self.costmap
-        rows = np.flatnonzero(self._weight.any(axis=1))
-        cols = np.flatnonzero(self._weight.any(axis=0))
-        if len(rows) == 0:
+        if self._box is None:
             return []
-        win = (slice(int(rows[0]), int(rows[-1]) + 1), slice(int(cols[0]), int(cols[-1]) + 1))
+        win = (slice(self._box[0], self._box[1]), slice(self._box[2], self._box[3]))
         ev = self.evidence(category, win)
         occupied = self._weight[win] > 0  # seen as an object (the obstacle layer marks only within max_range)
         peak = float(ev[occupied].max()) if occupied.any() else 0.0

@@ -44,18 +44,26 @@ def bearing(from_xy: tuple[float, float], to_xy: tuple[float, float]) -> float:
     return math.atan2(to_xy[1] - from_xy[1], to_xy[0] - from_xy[0])
 
 
+def _read(grounder: Grounder, instruction: str) -> tuple[str | None, tuple[str, ...]]:
+    """(relation, objects) as the grounder understood the words; a grounder that understands nothing
+    (Understanding relation None) falls back to the task parser; (None, ()) when neither reads them."""
+    from mapnav.tasks.phrasings import parse
+
+    u = grounder.understand(instruction)
+    if u.relation is not None:
+        return u.relation, tuple(u.objects)
+    spec = parse(instruction)
+    return (spec.relation, tuple(spec.objects)) if spec is not None else (None, ())
+
+
 def view_relative_relation(grounder: Grounder, instruction: str) -> str | None:
     """The instruction's relation if its meaning depends on the viewpoint (RelationInfo.view_relative):
     left/right of, in front of, behind, nearest, farthest, along. What the grounder understood
     decides; a grounder that understands nothing (Understanding relation None) falls back to the
     task parser. None: not view-relative, or not understood."""
-    from mapnav.tasks.phrasings import parse
     from mapnav.tasks.spec import RELATIONS
 
-    relation = grounder.understand(instruction).relation
-    if relation is None:
-        spec = parse(instruction)
-        relation = spec.relation if spec is not None else None
+    relation, _ = _read(grounder, instruction)
     info = RELATIONS.get(relation) if relation is not None else None
     return relation if info is not None and info.view_relative else None
 
@@ -70,14 +78,9 @@ def referent_relation(grounder: Grounder, instruction: str,
     between A and B (A == B for "between the two crates"), the nearest / farthest C; as the grounder
     understood it (else the task parser). None for any other relation or an object outside the catalogue."""
     from mapnav.sim.categories import CATEGORIES
-    from mapnav.tasks.phrasings import parse
     from mapnav.tasks.spec import category_of
 
-    u = grounder.understand(instruction)
-    relation, objects = u.relation, tuple(u.objects)
-    if relation is None:
-        spec = parse(instruction)
-        relation, objects = (spec.relation, tuple(spec.objects)) if spec is not None else (None, ())
+    relation, objects = _read(grounder, instruction)
     if relation not in relations or len(objects) != (2 if relation == "between" else 1):
         return None
     cats = tuple(category_of(o) for o in objects)

@@ -39,7 +39,7 @@ class GoalCandidate:
     offset_m: float = 0.0  # how far the goal was moved from the mass centroid
     source: str = "peak"  # peak: an affordance peak (select_goals); gap: a perceived pair's gap (between_goal);
     # instance: beside the perceived instance a nearest / farthest names (instance_goal); side: in the side box
-    # of the perceived instances (side_goal)
+    # of the perceived instances (side_goal); explore: a point to see further from (exploration_goals)
 
     @property
     def pose(self) -> Pose2D:
@@ -95,6 +95,7 @@ class GoalSelectionConfig:
     goals_from_referents: bool = True  # between / nearest / farthest goals from the map's perceived instances
     beside_m: float = 0.45  # an instance goal stands within this of the perceived footprint
     side_from_map: bool = False  # left/right of, in front of, behind: the goal in the side box of the map's instances
+    side_snap_m: float = 0.5  # ... or (side_from_map off) a goal this near such a box moves into it (0: never)
     referent_min_evidence: float = 0.45  # fused heat an obstacle cell needs to count as a named object
     referent_min_cells: int = 5  # and a perceived instance this many such cells (fewer: a lit fragment)
 
@@ -104,6 +105,8 @@ class GoalSelectionConfig:
         for name in ("min_separation_m", "search_radius_m"):
             if not getattr(self, name) > 0:
                 raise MapnavError(f"goal selection {name} must be > 0, got {getattr(self, name)}")
+        if self.side_snap_m < 0:
+            raise MapnavError(f"goal selection side_snap_m must be >= 0, got {self.side_snap_m}")
         if not 0.0 < self.core_fraction <= 1.0:
             raise MapnavError(f"goal selection core_fraction must be in (0, 1], got {self.core_fraction}")
 
@@ -323,29 +326,23 @@ def instance_goal(costmap: CostMap, instance, robot_pose: Pose2D,
                          offset_m=float(np.hypot(gx - c.x, gy - c.y)), source="instance")
 
 
-def side_goal(costmap: CostMap, referents, side: str, category: str, start: Pose2D, robot_pose: Pose2D,
-              config: GoalSelectionConfig | None = None) -> GoalCandidate | None:
-    """A goal for "left of / right of / in front of / behind C" in the goal specs' side boxes
-    (`regions.side_box`) of the perceived instances of C, their footprints completed behind the seen face
-    (`referents.completed_footprint`), seen from `start`: of the box's acceptable cells at least
-    `interior_margin_m` inside it (else its deepest), the one where the fused affordance, lightly
-    smoothed, is highest; None when the map holds no instance. Why: the relation stream places a side
-    goal from one view, and one a few centimetres outside the box is a miss."""
-    import cv2
-    import shapely
-    from shapely.ops import unary_union
-
+def side_boxes(referents, side: str, category: str, start: Pose2D, cfg: GoalSelectionConfig) -> list:
+    """The goal specs' side boxes (`regions.side_box`) of the map's perceived instances of `category`,
+    their footprints completed behind the seen face (`referents.completed_footprint`), seen from `start`."""
     from mapnav.mapping.referents import completed_footprint
     from mapnav.tasks.regions import side_box
 
-    cfg = config or GoalSelectionConfig()
     found = referents.instances(category, cfg.referent_min_evidence, cfg.referent_min_cells)
-    if not found:
-        return None
-    region = unary_union([side_box(completed_footprint(i, start.xy), start, side) for i in found])
-    if region.is_empty:
-        return None
-    res = costmap.resolution
+    boxes = [side_box(completed_footprint(i, start.xy), start, side) for i in found]
+    return [b for b in boxes if not b.is_empty]
+
+
+def _deep_cells(costmap: CostMap, region, cfg: GoalSelectionConfig):
+    """The acceptable goal cells of a region: (lo, ii, jj, xy, deep [h, w]), deep the cells at least
+    `interior_margin_m` inside it (else its deepest); None when it has none."""
+    import cv2
+    import shapely
+
     cells = _cells_in(costmap, region.bounds, (1, 2))
     if cells is None:
         return None
@@ -356,10 +353,30 @@ def side_goal(costmap: CostMap, referents, side: str, category: str, start: Pose
     ok = inside & ((sub < cfg.max_goal_cost) | ((sub == NO_INFORMATION) & cfg.allow_unknown))
     if not ok.any():
         return None
-    depth = cv2.distanceTransform(np.pad(inside.astype(np.uint8), 1), cv2.DIST_L2, 3)[1:-1, 1:-1] * res
+    depth = cv2.distanceTransform(np.pad(inside.astype(np.uint8), 1), cv2.DIST_L2, 3)[1:-1, 1:-1] * costmap.resolution
     deep = ok & (depth >= min(cfg.interior_margin_m, float(depth[ok].max())))
+    return lo, ii, jj, xy, deep
+
+
+def side_goal(costmap: CostMap, referents, side: str, category: str, start: Pose2D, robot_pose: Pose2D,
+              config: GoalSelectionConfig | None = None) -> GoalCandidate | None:
+    """A goal for "left of / right of / in front of / behind C" in the side boxes of the perceived
+    instances of C (`side_boxes`): of the boxes' deep cells (`_deep_cells`), the one where the fused
+    affordance, lightly smoothed, is highest; None when the map holds no instance. Why: the relation
+    stream places a side goal from one view, and one a few centimetres outside the box is a miss."""
+    import cv2
+    from shapely.ops import unary_union
+
+    cfg = config or GoalSelectionConfig()
+    boxes = side_boxes(referents, side, category, start, cfg)
+    region = unary_union(boxes) if boxes else None
+    cells = None if region is None else _deep_cells(costmap, region, cfg)
+    if cells is None:
+        return None
+    lo, ii, jj, xy, deep = cells
+    hi = lo + np.array(ii.shape)
     aff = costmap.affordance_in((slice(int(lo[0]), int(hi[0])), slice(int(lo[1]), int(hi[1]))))
-    sigma = cfg.smooth_sigma_m / res
+    sigma = cfg.smooth_sigma_m / costmap.resolution
     smooth = cv2.GaussianBlur(aff, (0, 0), sigma) if sigma > 0.3 else aff
     d = np.hypot(xy[:, 0] - robot_pose.x, xy[:, 1] - robot_pose.y).reshape(ii.shape)
     key = np.where(deep, smooth - 1e-3 * d, -np.inf).ravel()
@@ -373,10 +390,73 @@ def side_goal(costmap: CostMap, referents, side: str, category: str, start: Pose
                          offset_m=float(np.hypot(gx - c.x, gy - c.y)), source="side")
 
 
-Action = Literal["accept", "look_around", "look_closer", "refuse"]
+def side_snap(costmap: CostMap, boxes: list, cand: GoalCandidate,
+              config: GoalSelectionConfig | None = None) -> GoalCandidate:
+    """`cand` moved into one of the perceived instances' side `boxes` (`side_boxes`) when it lies within
+    `side_snap_m` of one (the nearest): to that box's deep cell (`_deep_cells`) nearest it; else unchanged.
+    Why: the relation stream chooses the side and the instance well, but places the goal from 0.2 m
+    cells and one view, and the goal specs' side box of a chair is as wide as the chair: the map's
+    footprint says where its edges are to a few centimetres."""
+    from shapely.geometry import Point
+
+    cfg = config or GoalSelectionConfig()
+    if cfg.side_snap_m <= 0:
+        return cand
+    here = Point(cand.x, cand.y)
+    boxes = [(b.distance(here), b) for b in boxes]
+    boxes = [db for db in boxes if db[0] <= cfg.side_snap_m]
+    if not boxes:
+        return cand
+    cells = _deep_cells(costmap, min(boxes, key=lambda db: db[0])[1], cfg)
+    if cells is None:
+        return cand
+    lo, ii, jj, xy, deep = cells
+    d = np.where(deep.ravel(), np.hypot(xy[:, 0] - cand.x, xy[:, 1] - cand.y), np.inf)
+    best = int(np.argmin(d))
+    gx, gy = xy[best]
+    return replace(cand, x=float(gx), y=float(gy), goal_cost=int(costmap.cost[int(ii.ravel()[best]), int(jj.ravel()[best])]),
+                   offset_m=float(cand.offset_m + d[best]), source="side")
+
+
+EXPLORE_OFFSETS_RAD = (0.0, 0.3, -0.3, 0.6, -0.6)  # headings tried around the best view's, in order
+EXPLORE_MIN_M = 1.5  # an exploration shorter than this is not worth the drive
+
+
+def exploration_goals(costmap: CostMap, robot_pose: Pose2D, yaw: float, distance_m: float,
+                      max_goal_cost: int) -> list[GoalCandidate]:
+    """Where to drive to see further in the direction `yaw`: per heading near it (EXPLORE_OFFSETS_RAD),
+    the farthest point up to `distance_m` along the ray before the map's first obstacle (lethal or
+    inscribed; unknown cells pass), on a cell below `max_goal_cost` (or unknown), half a metre short
+    of the obstacle. Longest first (ties: nearest the heading); none shorter than EXPLORE_MIN_M."""
+    res = costmap.resolution
+    steps = np.arange(res, distance_m + 1e-9, res)
+    found: list[tuple[float, int, float, float, float, int]] = []
+    for k, off in enumerate(EXPLORE_OFFSETS_RAD):
+        h = wrap_angle(yaw + off)
+        xy = np.stack([robot_pose.x + steps * math.cos(h), robot_pose.y + steps * math.sin(h)], 1)
+        ij = costmap.world_to_cell(xy)
+        inside = costmap.in_bounds(ij)
+        n = int(np.argmin(inside)) if not inside.all() else len(steps)
+        cost = costmap.cost[ij[:n, 0], ij[:n, 1]].astype(np.int32)
+        wall = (cost >= INSCRIBED) & (cost != NO_INFORMATION)
+        n = int(np.argmax(wall)) if wall.any() else n
+        if wall.any():
+            n = max(n - int(round(0.5 / res)), 0)  # stop short of what blocks the ray
+        ok = np.nonzero((cost[:n] < max_goal_cost) | (cost[:n] == NO_INFORMATION))[0]
+        if not len(ok) or steps[ok[-1]] < EXPLORE_MIN_M:
+            continue
+        m = int(ok[-1])
+        found.append((float(steps[m]), k, float(xy[m, 0]), float(xy[m, 1]), h, int(cost[m])))
+    found.sort(key=lambda f: (-f[0], f[1]))
+    return [GoalCandidate(x=x, y=y, yaw=float(h), score=0.0, peak_xy=(x, y), rank=r, mass_xy=(x, y), goal_cost=c,
+                          source="explore") for r, (_, _, x, y, h, c) in enumerate(found)]
+
+
+Action = Literal["accept", "look_around", "look_closer", "explore", "refuse"]
 ACCEPT: Action = "accept"
 LOOK_AROUND: Action = "look_around"
 LOOK_CLOSER: Action = "look_closer"
+EXPLORE: Action = "explore"
 REFUSE: Action = "refuse"
 
 
@@ -397,7 +477,8 @@ class Decision:
 class RefusalPolicy:
     """Accept when the best candidate scores >= threshold; otherwise look around once, then (if
     `closer_look_ratio` > 0 and the best is at least that fraction of the threshold) take a closer look
-    at it once, then refuse. These are also the refusal settings of `NavConfig`.
+    at it once, then explore up to `explorations` times (drive `explore_m` towards the view that
+    matched best, and look around there), then refuse. These are also the refusal settings of `NavConfig`.
 
     threshold: None in a config means the grounder's own (`Grounder.refuse_threshold`); the navigator
     decides with a policy whose threshold is resolved.
@@ -410,6 +491,9 @@ class RefusalPolicy:
     region at a glancing angle); driving towards its best guess and grounding again tells a far true
     target (confidence rises) from a false one (it does not), where a lower threshold would only trade
     false refusals for false acceptances.
+    Why explore: outdoors a named object can stand 15-25 m off, a dozen pixels in the view that shows
+    it; too few for a confident match, or for a heatmap peak to say where it is, but that view is still
+    the one that matched best. Driving that way and looking again makes the object big enough to ground.
     """
 
     threshold: float | None = None
@@ -417,6 +501,8 @@ class RefusalPolicy:
     closer_look_ratio: float = 0.5
     closer_look_m: float = 1.5
     look_around_first: bool = True
+    explorations: int = 2
+    explore_m: float = 8.0
 
     def __post_init__(self) -> None:
         if self.threshold is not None and not 0.0 <= self.threshold <= 1.0:
@@ -427,12 +513,18 @@ class RefusalPolicy:
             raise MapnavError(f"look_around_views must be >= 0, got {self.look_around_views}")
         if not 0.0 <= self.closer_look_ratio <= 1.0:
             raise MapnavError(f"closer_look_ratio must be in [0, 1], got {self.closer_look_ratio}")
+        if self.explorations < 0:
+            raise MapnavError(f"refusal explorations must be >= 0, got {self.explorations}")
+        if not self.explore_m > 0:
+            raise MapnavError(f"refusal explore_m must be > 0, got {self.explore_m}")
 
     def resolved(self, grounder_threshold: float = DEFAULT_REFUSE_THRESHOLD) -> "RefusalPolicy":
         """This policy with its threshold set: its own, else `grounder_threshold`."""
         return self if self.threshold is not None else replace(self, threshold=float(grounder_threshold))
 
-    def decide(self, best_score: float | None, looked_around: bool, looked_closer: bool = False) -> Decision:
+    def decide(self, best_score: float | None, looked_around: bool, looked_closer: bool = False,
+               explored: int = 0, may_explore: bool = True) -> Decision:
+        """explored: explorations made so far; may_explore False: no more (the time left is too short)."""
         if self.threshold is None:
             raise MapnavError("the refusal policy decides with a threshold: resolve it first (RefusalPolicy.resolved)")
         score = 0.0 if best_score is None else float(best_score)
@@ -443,11 +535,16 @@ class RefusalPolicy:
         if (not looked_closer and best_score is not None and self.closer_look_ratio > 0
                 and score >= self.closer_look_ratio * self.threshold):
             return Decision(LOOK_CLOSER, score)
+        if looked_around and may_explore and explored < self.explorations:
+            return Decision(EXPLORE, score)
         where = f"after looking around ({self.look_around_views} views)" if looked_around else "in view"
         if looked_closer:
             where += " and a closer look"
+        if explored:
+            times = {1: "once", 2: "twice"}.get(explored, f"{explored} times")
+            where += f"{', ' if looked_closer else ' and '}exploring {times}"
         if best_score is None:
-            reason = f"nothing {where} matches the instruction"
+            reason = f"nothing matches the instruction {where}"
         else:
             reason = f"best match confidence {score:.2f} is below the threshold {self.threshold:.2f} {where}"
         return Decision(REFUSE, score, Refusal(reason, score))

@@ -5,7 +5,9 @@ fails, and returns an `EpisodeResult`. An episode is a short sequence:
 1. decide (mapnav.nav.decision): ground the first view; when the best candidate scores below the
    refusal threshold, look around in place (fusing each view); if the best is still below, but at
    least `closer_look_ratio` of the threshold, drive towards it and ground again (a closer look);
-   refuse only if no view clears the threshold;
+   still below, explore: drive `explore_m` towards the view that matched best and look around again
+   (up to `explorations` times, while half the episode's time is left); refuse only if no view
+   clears the threshold;
 2. pursue the candidates best first: plan to one and drive (mapnav.nav.drive); when it cannot be
    planned to or reached (planner failure, stuck after recoveries, goal became occupied, its peak
    faded on closer views), fall back to the next; every fallback is recorded with its reason;
@@ -30,8 +32,8 @@ from mapnav.control.checkers import GoalChecker, ProgressChecker
 from mapnav.control.follower import RegulatedPurePursuit
 from mapnav.control.recoveries import default_recoveries
 from mapnav.geometry import wrap_angle
-from mapnav.goals import (ACCEPT, LOOK_AROUND, LOOK_CLOSER, Decision, GoalCandidate, between_goal, instance_goal,
-                          select_goals, side_goal)
+from mapnav.goals import (ACCEPT, EXPLORE, LOOK_AROUND, LOOK_CLOSER, Decision, GoalCandidate, between_goal,
+                          exploration_goals, instance_goal, select_goals, side_boxes, side_goal, side_snap)
 from mapnav.grounding import Grounder, Heatmap
 from mapnav.mapping.costmap import CostMap
 from mapnav.nav.config import NavConfig
@@ -46,6 +48,7 @@ from mapnav.tasks.spec import RELATIONS
 __all__ = ["FAILED", "REACHED", "REFUSED", "EpisodeResult", "NavConfig", "NavDecision", "Navigator"]
 
 TURN_STALL_S, TURN_STALL_RAD = 2.0, 0.05  # a turn in place that gains less than this in that long has stalled
+EXPLORE_TIME_FRACTION = 0.5  # explore only while at least this fraction of the episode's time is left
 REPLAN_WATCHDOG_S = 60.0  # wall seconds of search before the longer replan gives up (50,000 iterations: ~3.4 s idle)
 
 
@@ -80,6 +83,8 @@ class Navigator:
         self._referent: tuple[str, tuple[str, ...]] | None = None  # (between | nearest | farthest, categories)
         self.referents = None  # mapping.referents.ReferentLayer of those categories
         self._start = env.pose
+        self._view_confidence = 0.0  # of the last view grounded
+        self._views_here: list[tuple[float, float]] = []  # (confidence, yaw) of the last look around's views
 
     # ---- the episode ---------------------------------------------------------------------------
 
@@ -118,7 +123,8 @@ class Navigator:
             self.policy = replace(self.policy, look_around_first=False)
         self._start = self.env.pose
         if self.config.goals.goals_from_referents:
-            sides = SIDE_RELATIONS if self.config.goals.side_from_map else ()
+            g = self.config.goals
+            sides = SIDE_RELATIONS if g.side_from_map or g.side_snap_m > 0 else ()
             self._referent = referent_relation(self.grounder, self._instruction, REFERENT_RELATIONS + sides)
         if self._referent is not None:
             from mapnav.mapping.referents import ReferentLayer
@@ -172,16 +178,26 @@ class Navigator:
             views_peak = max(views_peak, self._look_around(decision.best_score))
             cands = self.candidates()
             decision = self._verdict(views_peak, cands, looked_around=True)
-        if decision.action == LOOK_CLOSER:
-            r.looked_closer = True
-            views_peak = max(views_peak, self._look_closer(cands, decision.best_score))
+        while decision.action in (LOOK_CLOSER, EXPLORE):
+            if decision.action == LOOK_CLOSER:
+                r.looked_closer = True
+                views_peak = max(views_peak, self._look_closer(cands, decision.best_score))
+            else:
+                r.explored += 1
+                seen = self._explore(decision.best_score)
+                if seen < self.refusal_threshold:
+                    seen = max(seen, self._look_around(seen))
+                views_peak = max(views_peak, seen)
             cands = self.candidates()
-            decision = self._verdict(views_peak, cands, looked_around=True, looked_closer=True)
+            decision = self._verdict(views_peak, cands, looked_around=True, looked_closer=r.looked_closer,
+                                     explored=r.explored)
         return cands, decision, grounding_ms
 
     def _verdict(self, views_peak: float, cands: list[GoalCandidate], looked_around: bool,
-                 looked_closer: bool = False) -> Decision:
-        decision = self.policy.decide(best_view_score(views_peak, cands), looked_around, looked_closer)
+                 looked_closer: bool = False, explored: int = 0) -> Decision:
+        may_explore = self._time_left() >= EXPLORE_TIME_FRACTION * self.config.max_time_s
+        decision = self.policy.decide(best_view_score(views_peak, cands), looked_around, looked_closer,
+                                      explored, may_explore)
         nd = NavDecision.of(decision, self.refusal_threshold, cands)
         for o in self.observers:
             o.on_decision(nd)
@@ -195,12 +211,44 @@ class Navigator:
             self._event(f"best match {best:.2f}: looking around before choosing a goal")
         seen = 0.0
         start_yaw = self.env.pose.yaw
+        self._views_here = [(self._view_confidence, start_yaw)]
         for yaw in self.policy.look_around_yaws(start_yaw):
             if not self._turn_to(yaw):
                 self._event("looking around stopped: the base does not turn or the time is up", "WARN")
                 return seen
             seen = max(seen, self.observe_and_ground().confidence)
+            self._views_here.append((self._view_confidence, self.env.pose.yaw))
         self._turn_to(start_yaw)
+        return seen
+
+    def _explore(self, best: float) -> float:
+        """Drive up to `explore_m` towards the view of the last look around that matched best, until a
+        view clears the threshold; returns the best view confidence seen on the way."""
+        seen = 0.0
+
+        def enough(heat: Heatmap, cand: GoalCandidate) -> bool:
+            nonlocal seen
+            seen = max(seen, heat.confidence)
+            return seen >= self.refusal_threshold
+
+        conf, yaw = max(self._views_here, key=lambda v: v[0])
+        p = self.env.pose
+        for cand in exploration_goals(self.costmap, p, yaw, self.policy.explore_m, self.config.goals.max_goal_cost):
+            if not self.reachable(cand):
+                continue
+            res = self.plan(cand)
+            if not res.success:
+                continue
+            self._event(f"best match {best:.2f} < {self.refusal_threshold:.2f}: exploring {res.length_m:.1f} m towards "
+                        f"the view that matched best (confidence {conf:.2f}) to ({cand.x:.2f}, {cand.y:.2f})")
+            self._left_start = True
+            try:
+                self._drive(cand, res.path, until=enough)
+            except Fallback as fb:
+                self._event(f"exploring towards ({cand.x:.2f}, {cand.y:.2f}) stopped: {fb}", "WARN")
+            self._event(f"explored: best view confidence {seen:.2f}")
+            return seen
+        self._event("nowhere to explore towards the view that matched best", "WARN")
         return seen
 
     def _look_closer(self, cands: list[GoalCandidate], best: float) -> float:
@@ -260,7 +308,8 @@ class Navigator:
                 if r.planned_length == 0.0:
                     r.planned_length = round(float(res.length_m), 3)
                 r.goal_xy = (round(cand.x, 3), round(cand.y, 3))
-                gap = {"gap": ", the gap of two objects on the map", "instance": ", beside the instance on the map"}.get(
+                gap = {"gap": ", the gap of two objects on the map", "instance": ", beside the instance on the map",
+                       "side": ", in the side box of an instance on the map"}.get(
                     cand.source, "")
                 self._event(f"planned {res.length_m:.2f} m to candidate #{cand.rank} "
                             f"({cand.x:.2f}, {cand.y:.2f}){gap} score {cand.score:.2f} in {res.planning_ms:.0f} ms")
@@ -367,6 +416,8 @@ class Navigator:
         leg starts over with the new goal."""
         if self.referents is None or leg.moves >= 2 * self.config.max_refinements:
             return False
+        if self._referent[0] in SIDE_RELATIONS and not self.config.goals.side_from_map:
+            return False  # the goal is a peak's, only snapped into a side box: refinement follows it
         cands = self.candidates(exclude=leg.exclude)
         if not cands or cands[0].source == "peak":
             return False
@@ -458,6 +509,7 @@ class Navigator:
     def observe_and_ground(self) -> Heatmap:
         frame = self.env.observe()
         heat = self.grounder.predict(frame, self._instruction)
+        self._view_confidence = heat.confidence
         for o in self.observers:
             o.on_frame(frame, heat)
         frozen = self._view_relative in self.config.anchor_frozen and (self.costmap.anchored is not None
@@ -484,9 +536,13 @@ class Navigator:
         self.costmap.update(frame, heat_values, ground)
 
     def candidates(self, exclude: list[tuple[float, float]] = ()) -> list[GoalCandidate]:
-        cands = select_goals(self.costmap, self.env.pose, self.config.goals)
-        sep = self.config.goals.min_separation_m
-        if self.referents is not None and cands:  # the map's instances place the goal first, the fused peaks after it
+        cfg = self.config.goals
+        cands = select_goals(self.costmap, self.env.pose, cfg)
+        sep = cfg.min_separation_m
+        if self.referents is not None and cands and self._referent[0] in SIDE_RELATIONS and not cfg.side_from_map:
+            boxes = side_boxes(self.referents, self._referent[0], self._referent[1][0], self._start, cfg)
+            cands = [side_snap(self.costmap, boxes, c, cfg) for c in cands]
+        elif self.referents is not None and cands:  # the map's instances place the goal first, the fused peaks after it
             placed = self._referent_goal()
             if placed is not None:
                 rest = [c for c in cands if math.hypot(c.peak_xy[0] - placed.x, c.peak_xy[1] - placed.y) >= sep]

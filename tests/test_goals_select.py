@@ -81,7 +81,7 @@ def test_goals_from_a_real_projected_heatmap():
 
 
 def test_refusal_policy_sequence():
-    p = RefusalPolicy(threshold=0.4, look_around_views=6, closer_look_ratio=0.0, look_around_first=False)
+    p = RefusalPolicy(threshold=0.4, look_around_views=6, closer_look_ratio=0.0, look_around_first=False, explorations=0)
     assert p.decide(0.7, looked_around=False).action == ACCEPT
     d = p.decide(0.2, looked_around=False)
     assert d.action == LOOK_AROUND and d.refusal is None
@@ -95,7 +95,7 @@ def test_refusal_policy_sequence():
 
 
 def test_refusal_policy_closer_look_comes_after_looking_around():
-    p = RefusalPolicy(threshold=0.4, look_around_views=6, closer_look_ratio=0.5)
+    p = RefusalPolicy(threshold=0.4, look_around_views=6, closer_look_ratio=0.5, explorations=0)
     assert p.decide(0.25, looked_around=False).action == LOOK_AROUND
     assert p.decide(0.25, looked_around=True).action == LOOK_CLOSER  # 0.25 >= 0.5 * 0.4
     assert p.decide(0.15, looked_around=True).action == REFUSE  # too weak to be worth the drive
@@ -103,13 +103,14 @@ def test_refusal_policy_closer_look_comes_after_looking_around():
     d = p.decide(0.25, looked_around=True, looked_closer=True)
     assert d.action == REFUSE and "closer look" in d.refusal.reason
     assert p.decide(0.45, looked_around=True, looked_closer=True).action == ACCEPT
-    assert RefusalPolicy(0.4, 6, closer_look_ratio=0.0).decide(0.25, looked_around=True).action == REFUSE  # 0: off
+    assert RefusalPolicy(0.4, 6, closer_look_ratio=0.0, explorations=0).decide(
+        0.25, looked_around=True).action == REFUSE  # 0: off
     with pytest.raises(MapnavError):
         RefusalPolicy(0.4, 6, closer_look_ratio=1.5)
 
 
 def test_refusal_policy_look_around_first():
-    p = RefusalPolicy(threshold=0.4, look_around_views=6)  # the default: look around first
+    p = RefusalPolicy(threshold=0.4, look_around_views=6, explorations=0)  # the default: look around first
     assert p.decide(0.9, looked_around=False).action == LOOK_AROUND  # confident, but the map sees one way
     assert p.decide(0.9, looked_around=True).action == ACCEPT
     assert p.decide(0.1, looked_around=True).action == REFUSE
@@ -143,3 +144,48 @@ def test_goal_sits_inside_the_region_core_not_in_the_heatmap_tail():
     tolerance = 0.15  # the navigator's goal tolerance: the robot may stop anywhere this close to the goal
     assert core.x - tolerance > 4.0  # anywhere it stops is inside the region
     assert half.x - tolerance < 4.0 < core.x  # the half-peak "interior" reaches into the tail: it may not be
+
+
+def test_refusal_policy_explores_before_refusing():
+    from mapnav.goals import EXPLORE
+
+    p = RefusalPolicy(threshold=0.4, look_around_views=6, closer_look_ratio=0.5, explorations=2)
+    assert p.decide(0.1, looked_around=False).action == LOOK_AROUND  # first look around where it stands
+    assert p.decide(0.1, looked_around=True).action == EXPLORE  # too faint for a closer look: explore
+    assert p.decide(0.25, looked_around=True).action == LOOK_CLOSER  # a closer look comes first
+    assert p.decide(0.25, looked_around=True, looked_closer=True).action == EXPLORE
+    assert "closer look, exploring once" in p.decide(0.25, True, looked_closer=True, explored=1, may_explore=False).refusal.reason
+    assert p.decide(0.1, looked_around=True, explored=1).action == EXPLORE
+    d = p.decide(0.1, looked_around=True, explored=2)
+    assert d.action == REFUSE and "and exploring twice" in d.refusal.reason
+    assert p.decide(0.1, looked_around=True, may_explore=False).action == REFUSE  # no time left for it
+    assert p.decide(0.5, looked_around=True, explored=1).action == ACCEPT
+    assert RefusalPolicy(0.4, 6, explorations=0).decide(0.1, looked_around=True).action == REFUSE  # 0: off
+    for bad in ({"explorations": -1}, {"explore_m": 0.0}):
+        with pytest.raises(MapnavError):
+            RefusalPolicy(0.4, 6, **bad)
+
+
+def test_exploration_goals_go_as_far_as_the_map_lets_towards_the_heading():
+    from mapnav.goals import exploration_goals
+
+    cm = _free_map(12.0)
+    robot = Pose2D(2.0, 6.0, 0.0)
+    goals = exploration_goals(cm, robot, 0.0, 6.0, max_goal_cost=200)
+    assert goals and goals[0].source == "explore" and goals[0].score == 0.0
+    assert goals[0].x == pytest.approx(8.0, abs=0.06) and goals[0].y == pytest.approx(6.0, abs=0.06)  # straight on
+    ii, jj = np.nonzero(np.ones(cm.shape, bool))
+    xy = cm.cell_to_world(np.stack([ii, jj], 1))
+    wall = (np.abs(xy[:, 0] - 5.0) <= 0.1) & (np.abs(xy[:, 1] - 6.0) <= 1.0)  # a wall 3 m ahead, 2 m wide
+    cm.set_occupancy(np.stack([ii, jj], 1)[wall], CELL_OCCUPIED)
+    goals = exploration_goals(cm, robot, 0.0, 6.0, max_goal_cost=200)
+    best = goals[0]
+    assert math.hypot(best.x - robot.x, best.y - robot.y) > 4.0  # round the wall's end, not into it
+    assert abs(best.yaw) in (pytest.approx(0.3), pytest.approx(0.6))
+    ahead = [g for g in goals if g.yaw == 0.0]
+    assert ahead and ahead[0].x < 5.0 - 0.1 - 0.2 - 0.4  # straight on stops half a metre short of the wall's inflation
+    assert [g.rank for g in goals] == list(range(len(goals)))
+    boxed = _free_map(12.0)
+    ring = np.hypot(xy[:, 0] - 2.0, xy[:, 1] - 6.0) <= 1.2
+    boxed.set_occupancy(np.stack([ii, jj], 1)[~ring], CELL_OCCUPIED)
+    assert exploration_goals(boxed, robot, 0.0, 6.0, max_goal_cost=200) == []  # nowhere 1.5 m away

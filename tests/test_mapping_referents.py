@@ -1,5 +1,7 @@
 """The map of named objects and the between goal placed from it (synthetic frames: boxes on a floor)."""
 
+import math
+
 import numpy as np
 from shapely.geometry import Point, box
 
@@ -118,3 +120,29 @@ def test_side_goal_stands_in_the_specs_side_box_of_the_completed_footprint():
         assert goal is not None and goal.source == "side"
         assert side_box(true, start, side).contains(Point(goal.x, goal.y)), (side, goal)
     assert side_goal(cm, ReferentLayer(cm, ("box",)), "behind", "box", start, start) is None  # nothing perceived
+
+
+def test_side_snap_moves_a_goal_near_a_side_box_into_it_and_leaves_others():
+    from dataclasses import replace
+
+    from mapnav.goals import GoalCandidate, side_boxes, side_snap
+    from mapnav.tasks.regions import side_box
+
+    crate = (3.0, -0.25, 0.0, 3.5, 0.25, 0.5)
+    f = make_frame(boxes=[crate])
+    cm, layer = _layer([(f, _heats(f, {0: 0.9}))])
+    start = Pose2D(0.0, 0.0, 0.0)
+    cfg = GoalSelectionConfig()
+    boxes = side_boxes(layer, "behind", "box", start, cfg)
+    assert len(boxes) == 1
+    true = side_box(box(3.0, -0.25, 3.5, 0.25), start, "behind")
+    near = GoalCandidate(x=4.0, y=0.35, yaw=0.0, score=0.7, peak_xy=(4.0, 0.3), rank=2)  # 0.1 m beside the box
+    assert not true.contains(Point(near.x, near.y))
+    snapped = side_snap(cm, boxes, near, cfg)
+    assert true.contains(Point(snapped.x, snapped.y)) and snapped.source == "side"
+    assert (snapped.rank, snapped.score, snapped.peak_xy) == (2, 0.7, (4.0, 0.3))  # still that peak's candidate
+    assert math.hypot(snapped.x - near.x, snapped.y - near.y) < 0.6  # the deep cell nearest the goal
+    far = replace(near, x=4.0, y=1.5)  # 1.25 m off: another place, not a near miss
+    assert side_snap(cm, boxes, far, cfg) == far
+    assert side_snap(cm, boxes, near, replace(cfg, side_snap_m=0.0)) == near  # 0: off
+    assert side_snap(cm, [], near, cfg) == near

@@ -75,6 +75,7 @@ goals:                    # goal candidates from the fused affordance (mapnav.go
   referent_min_cells: 5   # ... in groups of at least this many cells
   beside_m: 0.45          # metres; a nearest / farthest goal stands this near the instance's seen footprint
   side_from_map: false    # left/right of, in front of, behind: the goal in the side box of the map's instances
+  side_snap_m: 0.5        # ... or (side_from_map off) a goal this near such a box moves into it (0: never)
 
 refusal:                  # when to look around, look closer, or refuse (mapnav.goals.RefusalPolicy)
   threshold: null         # peak confidence to accept; null: the grounder's own (calibrated with its weights)
@@ -82,3 +83,5 @@ refusal:                  # when to look around, look closer, or refuse (mapnav.
   closer_look_ratio: 0.5  # below the threshold but at least this x it: drive closer and ground again (0: never)
   closer_look_m: 1.5      # the closer look drives until a view clears the threshold or the goal is this near
   look_around_first: true # look around before choosing even from a confident first view (not for along)
+  explorations: 2         # still below: drive towards the view that matched best, look around there; this often
+  explore_m: 8.0          # metres per exploration (only while half the episode's time is left)

@@ -157,6 +157,7 @@ def run_episode(episode: Episode, grounder: str, time_limit_s: float, *, cache: 
         "collisions": result.collisions, "fallbacks": len(result.fallbacks),
         "confidence": result.confidence, "grounding_hit": scores["grounding_hit"],
         "looked_around": result.looked_around, "looked_closer": result.looked_closer,
+        "explored": result.explored,
         "understood": understood.to_dict(), "understood_right": _understood_right(understood, spec),
         "sim_time_s": result.sim_time_s,
         "final_xy": [round(fx, 4), round(fy, 4)], "goal_xy": list(result.goal_xy) if result.goal_xy else None,

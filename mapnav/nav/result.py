@@ -26,6 +26,7 @@ class EpisodeResult:
     sim_time_s: float = 0.0
     looked_around: bool = False
     looked_closer: bool = False
+    explored: int = 0  # explorations before the decision (RefusalPolicy.explorations)
     candidates: list[dict] = field(default_factory=list)  # at the first decision
     trajectory: list[tuple[float, float, float, float]] = field(default_factory=list, repr=False)  # (t, x, y, yaw)
     first_peak_uv: tuple[int, int] | None = None  # the first heatmap's peak pixel (grounding_hit)

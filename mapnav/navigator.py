@@ -83,6 +83,7 @@ class Navigator:
         self._referent: tuple[str, tuple[str, ...]] | None = None  # (between | nearest | farthest, categories)
         self.referents = None  # mapping.referents.ReferentLayer of those categories
         self._start = env.pose
+        self._along_m: float | None = None  # the distance of "d m along the path"
         self._view_confidence = 0.0  # of the last view grounded
         self._views_here: list[tuple[float, float]] = []  # (confidence, yaw) of the last look around's views
 
@@ -122,6 +123,11 @@ class Navigator:
             # "ahead" is where the robot faces: a confident first view is the one that means it
             self.policy = replace(self.policy, look_around_first=False)
         self._start = self.env.pose
+        if self._view_relative == "along":
+            from mapnav.tasks.phrasings import understood_spec
+
+            spec = understood_spec(self.grounder, self._instruction)
+            self._along_m = spec.distance if spec is not None and spec.relation == "along" and spec.distance else None
         if self.config.goals.goals_from_referents:
             g = self.config.goals
             sides = SIDE_RELATIONS if g.side_from_map or g.side_snap_m > 0 else ()
@@ -150,17 +156,29 @@ class Navigator:
         confident view of the decision): later views, seen from elsewhere, would call another place
         "left of" or "4 m along". Returns the candidates on the anchored map (unchanged otherwise)."""
         conf, t, support = self._anchor_view
-        if not self._view_relative or support is None:
+        band = self._along_band()
+        if not self._view_relative or (support is None and band is None):
             return cands
-        self.costmap.anchor(support, self.config.anchor_margin_m)
+        self.costmap.anchor(support, self.config.anchor_margin_m, within=band)
         anchored = self.candidates()
         if not anchored:  # the fused peaks all lie outside the anchor view's region: keep the map as it was
             self.costmap.anchor(None, 0.0)
             return cands
         frozen = "; later views only reveal obstacles" if self._view_relative in self.config.anchor_frozen else ""
+        if band is not None:
+            lo, hi = (f * self._along_m for f in (self.config.along_band_min, self.config.along_band_max))
+            frozen += f"; {lo:.1f}-{hi:.1f} m from where it was told ({self._along_m:g} m along)"
         self._event(f"{self._view_relative} is view-relative: the goal is anchored to the view at t={t:.1f}s "
                     f"(confidence {conf:.2f}){frozen}")
         return anchored
+
+    def _along_band(self) -> np.ndarray | None:
+        """For "d m along the path": the cells between along_band_min and along_band_max x d from where the
+        instruction was given (None for any other instruction, or one without a distance)."""
+        if self._along_m is None:
+            return None
+        cfg = self.config
+        return self.costmap.ring(self._start.xy, cfg.along_band_min * self._along_m, cfg.along_band_max * self._along_m)
 
     # ---- 1. the decision -----------------------------------------------------------------------
 

@@ -271,3 +271,21 @@ def test_bounded_updates_give_the_costs_of_a_whole_grid_reinflation():
     cm._reinflate((slice(0, cm.height), slice(0, cm.width)))
     assert np.array_equal(cost, cm.cost)
     assert np.array_equal(dist, np.minimum(cm.obstacle_distance_m, cm.config.inflation_radius))
+
+
+def test_anchor_within_confines_without_growing_and_ring_measures_from_a_point():
+    cm = CostMap((0.0, 0.0), (4.0, 4.0))
+    ring = cm.ring((1.0, 1.0), 0.5, 1.0)
+    for xy, inside in (((1.75, 1.0), True), ((1.0, 1.2), False), ((2.2, 1.0), False), ((1.0, 1.55), True)):
+        i, j = cm.world_to_cell(np.array(xy))
+        assert ring[i, j] == inside, xy
+    support = np.zeros(cm.shape, bool)
+    support[:, :20] = True  # x < 1 m
+    cm.anchor(support, margin_m=0.5, within=ring)
+    grown = np.zeros(cm.shape, bool)
+    grown[:, :30] = True  # support grown by 0.5 m; the ring is not grown
+    assert np.array_equal(cm.anchored, ring & grown)
+    cm.anchor(None, 0.0, within=ring)
+    assert np.array_equal(cm.anchored, ring)
+    cm.anchor(None, 0.0)
+    assert cm.anchored is None

@@ -187,3 +187,34 @@ def test_what_the_grounder_understood_decides_before_the_parser() -> None:
 
     assert view_relative_relation(Says("left_of"), "go to the chair") == "left_of"
     assert view_relative_relation(Says("at"), "the spot left of the chair") is None
+
+
+def test_a_goal_d_metres_along_the_path_stands_about_d_metres_from_where_it_was_told() -> None:
+    """A grounder that lights the whole walkway for "drive 4 metres down the walkway": the anchored goal
+    stands in the along band, 0.7-1.08 x 4 m from the start in a straight line; with the band opened wide
+    it stands wherever the lit walkway gives the best goal."""
+    from mapnav.tasks.regions import Region
+
+    class WholeWalkway(OracleGrounder):
+        name = "whole-walkway"
+
+        def region_for(self, instruction: str) -> Region:
+            (path,) = self.world.paths
+            strip = path.line().buffer(path.width / 2.0).intersection(self.world.free_space)
+            return Region(strip, True, "the whole walkway", objects=(path.id,), target_xy=(0.0, 0.0))
+
+    instruction = "drive 4 metres down the walkway"
+    reached = {}
+    for name, cfg in {"band": NavConfig(), "wide": NavConfig(along_band_min=0.0, along_band_max=100.0)}.items():
+        world = load_world("park", 0)
+        with SimEnv(world) as env:
+            env.reset(Pose2D(0.0, 0.0, 0.0))
+            grounder = WholeWalkway(world, env.pose, env.observe)
+            result = Navigator(env, grounder, replace(cfg, max_time_s=60.0, seed=0)).run(instruction)
+        assert result.outcome == REACHED, (name, result.reason)
+        _, x, y, _ = result.trajectory[-1]
+        reached[name] = (float(np.hypot(x, y)), result.events)
+    d, events = reached["band"]
+    assert 0.7 * 4 - 0.1 <= d <= 1.08 * 4 + 0.1, d
+    assert any("2.8-4.3 m from where it was told (4 m along)" in e for e in events)
+    assert not 0.7 * 4 - 0.1 <= reached["wide"][0] <= 1.08 * 4 + 0.1, reached["wide"][0]  # the band made the difference

@@ -19,6 +19,8 @@ max_recoveries: 3         # recovery behaviours per candidate before falling bac
 anchor_fraction: 0.5      # view-relative goals: cells of the anchor view at least this x its hottest ...
 anchor_margin_m: 1.0      # ... grown by this many metres are where the goal may be (CostMap.anchor)
 anchor_frozen: []         # view-relative relations whose goal layer takes only the views from the start (e.g. [along])
+along_band_min: 0.7       # "d m along the path": the anchored goal stands this x d ...
+along_band_max: 1.08      # ... to this x d in a straight line from where the instruction was given
 seed: 0                   # planner seed (goto: also the generated world's seed; eval: the episode's)
 max_wall_s: 900.0         # wall-clock guard on top of max_time_s (null: off); a hung run fails
 

@@ -250,19 +250,30 @@ class CostMap:
         out[win] = heat >= fraction * peak
         return out
 
-    def anchor(self, support: np.ndarray | None, margin_m: float) -> None:
-        """Confine the affordance layer to `support` (bool [H, W]) grown by margin_m; None lifts it."""
-        if support is None:
+    def anchor(self, support: np.ndarray | None, margin_m: float, within: np.ndarray | None = None) -> None:
+        """Confine the affordance layer to `support` (bool [H, W]) grown by margin_m, and to `within`
+        (bool [H, W], not grown) when given; both None lift it."""
+        if support is None and within is None:
             self.anchored = None
             return
         import cv2
 
+        if support is None:
+            self.anchored = within.astype(bool)
+            return
         r = max(0, int(round(margin_m / self.resolution)))
         grown = support.astype(np.uint8)
         if r:
             kernel = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * r + 1, 2 * r + 1))
             grown = cv2.dilate(grown, kernel)
-        self.anchored = grown.astype(bool)
+        self.anchored = grown.astype(bool) if within is None else grown.astype(bool) & within
+
+    def ring(self, centre_xy, r_min: float, r_max: float) -> np.ndarray:
+        """bool [H, W]: cells whose centres lie r_min..r_max metres from centre_xy."""
+        y = self.origin_xy[1] + (np.arange(self.height) + 0.5) * self.resolution  # rows
+        x = self.origin_xy[0] + (np.arange(self.width) + 0.5) * self.resolution  # columns
+        d = np.hypot(x[None, :] - centre_xy[0], y[:, None] - centre_xy[1])
+        return (d >= r_min) & (d <= r_max)
 
     def planner_grid(self, unknown_cost: int | None = None) -> tuple[np.ndarray, tuple[float, float], float]:
         """(cost uint8 [H, W], origin_xy, resolution) for `planners.GridCostmap`.

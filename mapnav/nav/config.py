@@ -46,6 +46,10 @@ class NavConfig:
     # from a closer look or while driving measures 4 m from there. Off by default: with robomap's calibrated
     # confidence "along" is accepted on the first view, and freezing that one view reached fewer dev goals
     anchor_frozen: tuple[str, ...] = ()
+    # "along the path for d m": the anchored goal stands between these fractions of d in a straight line from
+    # where the instruction was given (a path walked d m ends at most d m away, and a gentle bend keeps it near)
+    along_band_min: float = 0.7
+    along_band_max: float = 1.08
     seed: int = 0
     max_wall_s: float | None = 900.0  # wall-clock guard on top of max_time_s (None: off); a hung run fails
     costmap: CostmapConfig = field(default_factory=CostmapConfig)
@@ -76,6 +80,9 @@ class NavConfig:
             if not (isinstance(name, str) and name in RELATIONS and RELATIONS[name].view_relative):
                 valid = ", ".join(r for r, info in RELATIONS.items() if info.view_relative)
                 raise MapnavError(f"navigation anchor_frozen: {name!r} is not a view-relative relation (valid: {valid})")
+        if not 0.0 <= self.along_band_min < self.along_band_max:
+            raise MapnavError(f"navigation along_band_min / along_band_max must satisfy 0 <= min < max, got "
+                              f"{self.along_band_min} / {self.along_band_max}")
         if not 0.0 <= self.fade_ratio <= 1.0:
             raise MapnavError(f"navigation fade_ratio must be in [0, 1], got {self.fade_ratio}")
         if self.max_wall_s is not None and not self.max_wall_s > 0:

@@ -453,6 +453,7 @@ class Navigator:
         new = replace(new, rank=cand.rank)
         self._goal(new, "refined")
         leg.cand, leg.path = new, res.path
+        leg.support = new.score  # what the new place scores fades from, not what the old peak did
         self.follower.reset()
         return True
 

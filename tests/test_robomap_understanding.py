@@ -159,6 +159,14 @@ def test_shipped_text_side_reads_val_phrasings():
     assert min(v["relation"] for v in m["per_relation"].values()) >= 0.7, m["per_relation"]
 
 
+def test_between_one_kind_fills_both_slots_with_it():
+    und = U.TextUnderstanding()
+    u = und("the spot flanked by the trees")  # the referent head leaves slot B "none" on this wording
+    assert (u.relation, u.objects) == ("between", ("tree", "tree"))
+    u = und("go between the chair and the table")  # two kinds named: each its own slot
+    assert (u.relation, u.objects) == ("between", ("chair", "table"))
+
+
 def test_shipped_text_side_is_pinned_and_named_in_its_card():
     from mapnav.robomap.model import read_pins
 

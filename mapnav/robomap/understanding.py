@@ -447,5 +447,8 @@ def read_understandings(model: TextSide, words: WordPieces, texts: list[str]) ->
                         k = int(p_ref[i, s].argmax())
                         conf = min(conf, float(p_ref[i, s, k]))
                         objects.append(REFERENT_CLASSES[k])
+                if relation == "between" and objects[1] == NONE and objects[0] in CATEGORIES:
+                    # one kind named ("the spot flanked by the trees"): both referents are of that kind
+                    objects[1] = objects[0]
                 out.append(Understanding(relation, tuple(objects), round(conf, 4)))
     return out

@@ -1,6 +1,7 @@
 """The default grounder in the closed loop: the shipped robomap model drives fixed episodes end to end
 (real simulator, costmap, planner, follower) and the outcomes hold with margin: a reach, a refusal,
-a fallback from a fenced-in target to the reachable one, and a between goal placed from the map."""
+a fallback from a fenced-in target to the reachable one, a between goal placed from the map, a side goal
+snapped into the map's side box, and a goal d metres along a path."""
 
 from __future__ import annotations
 
@@ -21,10 +22,10 @@ def _episode(suite: str, episode_id: str):
 _CACHE: dict = {}  # one loaded model for the module's episodes
 
 
-def _row(suite: str, episode_id: str) -> dict:
+def _row(suite: str, episode_id: str, nav=None) -> dict:
     assert SHIPPED_WEIGHTS.is_file(), f"the shipped model is missing: {SHIPPED_WEIGHTS}"
     ep, limit = _episode(suite, episode_id)
-    return run_episode(ep, "robomap", limit, cache=_CACHE, threads=2)
+    return run_episode(ep, "robomap", limit, cache=_CACHE, threads=2, nav=nav)
 
 
 def _threshold() -> float:
@@ -68,3 +69,34 @@ def test_robomap_stops_in_the_gap_between_two_trees() -> None:
     assert row["outcome"] == "reached" and row["success"], row["reason"]
     assert row["distance_to_region"] == 0.0 and row["collisions"] == 0
     assert row["looked_around"]  # a confident first view, and still one turn before choosing
+
+
+def test_robomap_stops_inside_the_side_box_behind_the_chair() -> None:
+    # measured: the stream's goal lay beside the chair's behind box and the robot stopped 0.06 m outside
+    # the region; snapped into the box of the chair on the map, it stops inside (26.6 s simulated)
+    from dataclasses import replace
+
+    from mapnav.nav.config import NavConfig
+
+    row = _row("dev", "random-indoor-3000005-behind-chair")
+    assert row["outcome"] == "reached" and row["success"], row["reason"]
+    assert row["distance_to_region"] == 0.0 and row["collisions"] == 0
+    nav = NavConfig()
+    unsnapped = _row("dev", "random-indoor-3000005-behind-chair", nav=replace(nav, goals=replace(nav.goals, side_snap_m=0.0)))
+    assert not unsnapped["success"] and 0.0 < unsnapped["distance_to_region"] < 0.2
+
+
+def test_robomap_ends_four_metres_along_the_path() -> None:
+    # measured: without the along band the goal was refined 0.45 m further on and the robot stopped 4.57 m
+    # from the start, 0.50 m past the region; with it, 3.93 m away, inside (10.1 s simulated)
+    row = _row("dev", "random-outdoor-3000006-along-path")
+    assert row["outcome"] == "reached" and row["success"], row["reason"]
+    assert row["distance_to_region"] == 0.0 and row["collisions"] == 0
+    x, y = row["final_xy"]
+    assert 2.8 <= ((x - 0.0) ** 2 + (y + 0.58) ** 2) ** 0.5 <= 4.35  # the episode starts at (0, -0.58)
+    from dataclasses import replace
+
+    from mapnav.nav.config import NavConfig
+
+    wide = _row("dev", "random-outdoor-3000006-along-path", nav=replace(NavConfig(), along_band_min=0.0, along_band_max=100.0))
+    assert not wide["success"] and wide["distance_to_region"] > 0.3

@@ -494,6 +494,8 @@ class RefusalPolicy:
     Why explore: outdoors a named object can stand 15-25 m off, a dozen pixels in the view that shows
     it; too few for a confident match, or for a heatmap peak to say where it is, but that view is still
     the one that matched best. Driving that way and looking again makes the object big enough to ground.
+    Off by default (explorations 0): with the shipped model the many views on the way also give false
+    matches a chance to clear the threshold (dev / dev-b: 2 of 9 goals accepted after exploring were right).
     """
 
     threshold: float | None = None
@@ -501,7 +503,7 @@ class RefusalPolicy:
     closer_look_ratio: float = 0.5
     closer_look_m: float = 1.5
     look_around_first: bool = True
-    explorations: int = 2
+    explorations: int = 0
     explore_m: float = 8.0
 
     def __post_init__(self) -> None:

@@ -48,17 +48,24 @@ def test_goto_between_the_sweepers_reaches_the_region():
 def test_absent_target_looks_around_then_refuses():
     world = load_world("sweepers")
     result, _ = _run(world, "go to the grand piano")
-    assert result.outcome == REFUSED and result.collisions == 0
-    # the default allows two explorations; the second would start with under half the 60 s left
-    assert result.looked_around and result.explored == 1
+    assert result.outcome == REFUSED
+    assert result.looked_around and result.explored == 0
     assert result.confidence < DEFAULT_REFUSE_THRESHOLD
     assert "below the threshold" in result.reason or "nothing" in result.reason
+    # It turned in place only: rotation, no travel.
+    assert result.path_length < 0.1
+
+
+def test_absent_target_is_explored_for_before_refusing_when_asked():
+    world = load_world("sweepers")
+    config = NavConfig(max_time_s=60.0, refusal=RefusalPolicy(explorations=2))
+    result, _ = _run(world, "go to the grand piano", config=config)
+    assert result.outcome == REFUSED and result.collisions == 0
+    # two allowed; the second would start with under half the 60 s left
+    assert result.looked_around and result.explored == 1
     assert "and exploring once" in result.reason
     assert result.path_length > 2.0  # it drove off to look
     assert sum("towards the view that matched best" in e for e in result.events) == 1
-    # Without exploring it turns in place only: rotation, no travel.
-    still, _ = _run(world, "go to the grand piano", config=NavConfig(max_time_s=60.0, refusal=RefusalPolicy(explorations=0)))
-    assert still.outcome == REFUSED and still.explored == 0 and still.path_length < 0.1
 
 
 class _PreferRight(Grounder):
@@ -155,7 +162,7 @@ def test_a_far_unsure_match_is_looked_at_closer_before_refusing():
     assert any("closer look" in e for e in result.events)
     # Off, the same grounder is refused where it stands.
     refused, _ = _run(world, instruction, grounder_factory=_UnsureFromAfar,
-                      config=NavConfig(max_time_s=60.0, refusal=RefusalPolicy(closer_look_ratio=0.0, explorations=0)))
+                      config=NavConfig(max_time_s=60.0, refusal=RefusalPolicy(closer_look_ratio=0.0)))
     assert refused.outcome == REFUSED and not refused.looked_closer and refused.path_length < 0.1
 
 

@@ -44,12 +44,10 @@ def test_robomap_reaches_the_front_of_the_sweeper() -> None:
 
 
 def test_robomap_refuses_an_absent_target_after_looking_around() -> None:
-    # measured: no candidate after six views, an 8 m exploration and six more (35.5 s simulated; a second
-    # exploration would start with under half the 60 s left), against the threshold 0.62
+    # measured: no candidate after six views, against the threshold 0.62
     row = _row("smoke", "smoke-refuse")
     assert row["outcome"] == "refused" and row["success"], row["reason"]
-    assert row["looked_around"] and row["explored"] == 1 and row["path_length"] > 2.0
-    assert row["collisions"] == 0 and "exploring once" in row["reason"]
+    assert row["looked_around"] and row["explored"] == 0 and row["path_length"] < 0.5
     assert row["confidence"] <= _threshold() - 0.3
 
 

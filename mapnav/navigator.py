@@ -315,6 +315,13 @@ class Navigator:
             t_plan = time.perf_counter()
             enclosed = not self.reachable(cand)
             res = None if enclosed else self.plan(cand)
+            plain = self._unsnapped(cand) if enclosed or not res.success else None
+            if plain is not None:  # the side box's cell is beyond what the map lets the robot reach
+                self._event(f"the side box's goal ({cand.x:.2f}, {cand.y:.2f}) cannot be planned to: "
+                            f"the peak's own goal ({plain.x:.2f}, {plain.y:.2f})", "WARN")
+                cand = plain
+                enclosed = not self.reachable(cand)
+                res = None if enclosed else self.plan(cand)
             if first_plan:
                 r.decision_ms = round(grounding_ms + (time.perf_counter() - t_plan) * 1000.0, 2)
                 first_plan = False
@@ -567,6 +574,17 @@ class Navigator:
                 rest = [c for c in cands if math.hypot(c.peak_xy[0] - placed.x, c.peak_xy[1] - placed.y) >= sep]
                 cands = [placed] + [replace(c, rank=k + 1) for k, c in enumerate(rest)]
         return [c for c in cands if all(math.hypot(c.peak_xy[0] - x, c.peak_xy[1] - y) >= sep for x, y in exclude)]
+
+    def _unsnapped(self, cand: GoalCandidate) -> GoalCandidate | None:
+        """The goal a snapped side candidate (`goals.side_snap`) had before it was snapped: the same
+        peak's candidate on the current map; None for any other candidate."""
+        if cand.source != "side" or self.config.goals.side_from_map:
+            return None
+        near = 0.5 * self.config.goals.min_separation_m
+        for c in select_goals(self.costmap, self.env.pose, self.config.goals):
+            if math.hypot(c.peak_xy[0] - cand.peak_xy[0], c.peak_xy[1] - cand.peak_xy[1]) < near:
+                return replace(c, rank=cand.rank)
+        return None
 
     def _referent_goal(self) -> GoalCandidate | None:
         """The goal the map's perceived instances place: the pair's gap for between, beside the instance

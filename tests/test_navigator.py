@@ -270,3 +270,27 @@ def test_a_plan_that_finds_nothing_to_a_connected_goal_is_searched_again_longer(
     asked.clear()
     result, _ = _run(world, "free space between the sweepers", config=NavConfig(max_time_s=60.0, replan_iterations=None))
     assert result.outcome != REACHED and set(asked) == {None}
+
+
+def test_a_snapped_side_goal_falls_back_to_its_peaks_own_goal():
+    """When the side box's cell a goal was snapped to cannot be planned to (it lies beyond what the map
+    lets the robot reach), the navigator takes the same peak's own goal before giving the peak up."""
+    from dataclasses import replace
+
+    from mapnav.goals import select_goals
+
+    world = load_world("sweepers")
+    with SimEnv(world) as env:
+        env.reset()
+        oracle = make_grounder("oracle", world=world, start=env.pose, frame_source=env.observe)
+        nav = Navigator(env, oracle, NavConfig(max_time_s=30.0))
+        nav.begin("stop in front of the sweeper")
+        nav.observe_and_ground()
+        [peak, *_] = select_goals(nav.costmap, env.pose, nav.config.goals)
+        snapped = replace(peak, x=peak.x + 0.3, y=peak.y + 0.2, source="side")
+        plain = nav._unsnapped(snapped)
+        assert plain is not None and plain.source == "peak" and (plain.x, plain.y) == (peak.x, peak.y)
+        assert plain.rank == snapped.rank
+        assert nav._unsnapped(peak) is None  # only a snapped candidate has another goal to fall back to
+        far = replace(snapped, peak_xy=(peak.peak_xy[0] + 5.0, peak.peak_xy[1]))
+        assert nav._unsnapped(far) is None  # no peak there on the map

@@ -439,9 +439,8 @@ def exploration_goals(costmap: CostMap, robot_pose: Pose2D, yaw: float, distance
         n = int(np.argmin(inside)) if not inside.all() else len(steps)
         cost = costmap.cost[ij[:n, 0], ij[:n, 1]].astype(np.int32)
         wall = (cost >= INSCRIBED) & (cost != NO_INFORMATION)
-        n = int(np.argmax(wall)) if wall.any() else n
         if wall.any():
-            n = max(n - int(round(0.5 / res)), 0)  # stop short of what blocks the ray
+            n = max(int(np.argmax(wall)) - int(round(0.5 / res)), 0)  # stop short of what blocks the ray
         ok = np.nonzero((cost[:n] < max_goal_cost) | (cost[:n] == NO_INFORMATION))[0]
         if not len(ok) or steps[ok[-1]] < EXPLORE_MIN_M:
             continue

@@ -250,23 +250,15 @@ class Navigator:
             return seen >= self.refusal_threshold
 
         conf, yaw = max(self._views_here, key=lambda v: v[0])
-        p = self.env.pose
-        for cand in exploration_goals(self.costmap, p, yaw, self.policy.explore_m, self.config.goals.max_goal_cost):
-            if not self.reachable(cand):
-                continue
-            res = self.plan(cand)
-            if not res.success:
-                continue
-            self._event(f"best match {best:.2f} < {self.refusal_threshold:.2f}: exploring {res.length_m:.1f} m towards "
-                        f"the view that matched best (confidence {conf:.2f}) to ({cand.x:.2f}, {cand.y:.2f})")
-            self._left_start = True
-            try:
-                self._drive(cand, res.path, until=enough)
-            except Fallback as fb:
-                self._event(f"exploring towards ({cand.x:.2f}, {cand.y:.2f}) stopped: {fb}", "WARN")
-            self._event(f"explored: best view confidence {seen:.2f}")
+        goals = exploration_goals(self.costmap, self.env.pose, yaw, self.policy.explore_m, self.config.goals.max_goal_cost)
+        driven = self._drive_to_look(
+            goals, enough, "exploring towards",
+            lambda cand, res: f"best match {best:.2f} < {self.refusal_threshold:.2f}: exploring {res.length_m:.1f} m "
+                              f"towards the view that matched best (confidence {conf:.2f}) to ({cand.x:.2f}, {cand.y:.2f})")
+        if driven is None:
+            self._event("nowhere to explore towards the view that matched best", "WARN")
             return seen
-        self._event("nowhere to explore towards the view that matched best", "WARN")
+        self._event(f"explored: best view confidence {seen:.2f}")
         return seen
 
     def _look_closer(self, cands: list[GoalCandidate], best: float) -> float:
@@ -280,25 +272,37 @@ class Navigator:
             to_goal = math.hypot(cand.x - self.env.pose.x, cand.y - self.env.pose.y)
             return closer_look_done(seen, self.refusal_threshold, to_goal, self.policy.closer_look_m)
 
-        for cand in cands[:3]:
+        cand = self._drive_to_look(
+            cands[:3], enough, "the closer look at",
+            lambda cand, res: f"best match {best:.2f} < {self.refusal_threshold:.2f} after looking around: "
+                              f"a closer look at ({cand.x:.2f}, {cand.y:.2f})")
+        if cand is None:
+            return seen
+        if seen < self.refusal_threshold:
+            self._turn_to(bearing(self.env.pose.xy, cand.peak_xy))
+            seen = max(seen, self.observe_and_ground().confidence)
+        self._event(f"closer look: best view confidence {seen:.2f}")
+        return seen
+
+    def _drive_to_look(self, cands, until, what: str, announce) -> GoalCandidate | None:
+        """Before a goal is chosen, drive to the first of `cands` the map connects and a plan reaches,
+        grounding on the way until `until(heat, cand)`; a Fallback only ends the drive. `announce(cand,
+        plan)` words the start, `what` the stop ("WHAT (x, y) stopped: ..."). Returns the candidate driven
+        towards, None when none could be planned to."""
+        for cand in cands:
             if not self.reachable(cand):
                 continue
             res = self.plan(cand)
             if not res.success:
                 continue
-            self._event(f"best match {best:.2f} < {self.refusal_threshold:.2f} after looking around: "
-                        f"a closer look at ({cand.x:.2f}, {cand.y:.2f})")
+            self._event(announce(cand, res))
             self._left_start = True
             try:
-                self._drive(cand, res.path, until=enough)
+                self._drive(cand, res.path, until=until)
             except Fallback as fb:
-                self._event(f"the closer look at ({cand.x:.2f}, {cand.y:.2f}) stopped: {fb}", "WARN")
-            if seen < self.refusal_threshold:
-                self._turn_to(bearing(self.env.pose.xy, cand.peak_xy))
-                seen = max(seen, self.observe_and_ground().confidence)
-            self._event(f"closer look: best view confidence {seen:.2f}")
-            break
-        return seen
+                self._event(f"{what} ({cand.x:.2f}, {cand.y:.2f}) stopped: {fb}", "WARN")
+            return cand
+        return None
 
     # ---- 2. pursuing the candidates --------------------------------------------------------------
 
@@ -441,7 +445,7 @@ class Navigator:
         leg starts over with the new goal."""
         if self.referents is None or leg.moves >= 2 * self.config.max_refinements:
             return False
-        if self._referent[0] in SIDE_RELATIONS and not self.config.goals.side_from_map:
+        if self._snaps_sides:
             return False  # the goal is a peak's, only snapped into a side box: refinement follows it
         cands = self.candidates(exclude=leg.exclude)
         if not cands or cands[0].source == "peak":
@@ -565,7 +569,7 @@ class Navigator:
         cfg = self.config.goals
         cands = select_goals(self.costmap, self.env.pose, cfg)
         sep = cfg.min_separation_m
-        if self.referents is not None and cands and self._referent[0] in SIDE_RELATIONS and not cfg.side_from_map:
+        if self._snaps_sides and cands:
             boxes = side_boxes(self.referents, self._referent[0], self._referent[1][0], self._start, cfg)
             cands = [side_snap(self.costmap, boxes, c, cfg) for c in cands]
         elif self.referents is not None and cands:  # the map's instances place the goal first, the fused peaks after it
@@ -575,10 +579,17 @@ class Navigator:
                 cands = [placed] + [replace(c, rank=k + 1) for k, c in enumerate(rest)]
         return [c for c in cands if all(math.hypot(c.peak_xy[0] - x, c.peak_xy[1] - y) >= sep for x, y in exclude)]
 
+    @property
+    def _snaps_sides(self) -> bool:
+        """Whether candidates are peaks snapped into the map's side boxes (`goals.side_snap`): a side
+        relation mapped for its boxes, and the goal not taken from the boxes alone (side_from_map)."""
+        return (self.referents is not None and self._referent[0] in SIDE_RELATIONS
+                and not self.config.goals.side_from_map)
+
     def _unsnapped(self, cand: GoalCandidate) -> GoalCandidate | None:
         """The goal a snapped side candidate (`goals.side_snap`) had before it was snapped: the same
         peak's candidate on the current map; None for any other candidate."""
-        if cand.source != "side" or self.config.goals.side_from_map:
+        if cand.source != "side" or not self._snaps_sides:
             return None
         near = 0.5 * self.config.goals.min_separation_m
         for c in select_goals(self.costmap, self.env.pose, self.config.goals):

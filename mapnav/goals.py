@@ -227,7 +227,14 @@ def _score_at(costmap: CostMap, x: float, y: float, cfg: GoalSelectionConfig) ->
 def between_goal(costmap: CostMap, referents, categories: tuple[str, str], robot_pose: Pose2D,
                  config: GoalSelectionConfig | None = None, stop_short_m: float = 0.0) -> GoalCandidate | None:
     """The goal of "between A and B" in the gap of two instances the map perceived (`ReferentLayer`),
-    or None when the map does not hold two of them with a usable gap.
+    or None when the map does not hold two of them with a usable gap (`between_goals`' first)."""
+    return next(between_goals(costmap, referents, categories, robot_pose, config, stop_short_m), None)
+
+
+def between_goals(costmap: CostMap, referents, categories: tuple[str, str], robot_pose: Pose2D,
+                  config: GoalSelectionConfig | None = None, stop_short_m: float = 0.0):
+    """The goal in the gap of every pair of perceived instances with a usable gap, in the goal specs'
+    order (a generator: the first is `between_goal`'s).
 
     The pair and its gap follow the goal specs' rule (`mapnav.tasks.regions`): the tightest gap whose
     strip (`strip_between` of the perceived footprints) has room for the robot's centre (cells below
@@ -248,8 +255,8 @@ def between_goal(costmap: CostMap, referents, categories: tuple[str, str], robot
 
     cfg = config or GoalSelectionConfig()
     a, b = categories
-    inst_a = referents.instances(a, cfg.referent_min_evidence, cfg.referent_min_cells)
-    inst_b = inst_a if a == b else referents.instances(b, cfg.referent_min_evidence, cfg.referent_min_cells)
+    inst_a = referents.instances(a, cfg.referent_min_evidence, cfg.referent_min_cells, whole=True)
+    inst_b = inst_a if a == b else referents.instances(b, cfg.referent_min_evidence, cfg.referent_min_cells, whole=True)
     pairs = list(combinations(inst_a, 2)) if a == b else [(p, q) for p in inst_a for q in inst_b]
     robot = Point(robot_pose.x, robot_pose.y)
 
@@ -289,12 +296,11 @@ def between_goal(costmap: CostMap, referents, categories: tuple[str, str], robot
                     break
         mid = (np.asarray(p.footprint.centroid.coords[0]) + np.asarray(q.footprint.centroid.coords[0])) / 2
         gi, gj = costmap.world_to_cell(np.array([gx, gy]))
-        return GoalCandidate(x=float(gx), y=float(gy), yaw=float(wrap_angle(math.atan2(gy - robot_pose.y, gx - robot_pose.x))),
-                             score=_score_at(costmap, gx, gy, cfg),
-                             peak_xy=(float(gx), float(gy)), rank=0, mass_xy=(float(mid[0]), float(mid[1])),
-                             goal_cost=int(cost[gi, gj]), offset_m=float(np.hypot(gx - mid[0], gy - mid[1])),
-                             source="gap")
-    return None
+        yield GoalCandidate(x=float(gx), y=float(gy), yaw=float(wrap_angle(math.atan2(gy - robot_pose.y, gx - robot_pose.x))),
+                            score=_score_at(costmap, gx, gy, cfg),
+                            peak_xy=(float(gx), float(gy)), rank=0, mass_xy=(float(mid[0]), float(mid[1])),
+                            goal_cost=int(cost[gi, gj]), offset_m=float(np.hypot(gx - mid[0], gy - mid[1])),
+                            source="gap")
 
 
 def instance_goal(costmap: CostMap, instance, robot_pose: Pose2D,

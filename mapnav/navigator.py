@@ -33,7 +33,8 @@ from mapnav.control.follower import RegulatedPurePursuit
 from mapnav.control.recoveries import default_recoveries
 from mapnav.geometry import wrap_angle
 from mapnav.goals import (ACCEPT, EXPLORE, LOOK_AROUND, LOOK_CLOSER, Decision, GoalCandidate, between_goal,
-                          exploration_goals, instance_goal, select_goals, side_boxes, side_goal, side_snap)
+                          between_goals, exploration_goals, instance_goal, select_goals, side_boxes, side_goal,
+                          side_snap)
 from mapnav.grounding import Grounder, Heatmap
 from mapnav.mapping.costmap import CostMap
 from mapnav.nav.config import NavConfig
@@ -453,6 +454,8 @@ class Navigator:
         new, cand = cands[0], leg.cand
         if cand.source != "peak" and moved_m(cand, new) <= self.config.goals.min_separation_m:
             return False  # the same placement, drifting: refinement's business
+        if self._keeps_gap(cand) and self._same_gap(cand) is not None:
+            return False  # its own pair still shows the gap
         if not self.reachable(new):
             return False
         res = self.plan(new)
@@ -467,6 +470,18 @@ class Navigator:
         leg.support = new.score  # what the new place scores fades from, not what the old peak did
         self.follower.reset()
         return True
+
+    def _keeps_gap(self, cand: GoalCandidate) -> bool:
+        return cand.source == "gap" and self.config.keep_gap
+
+    def _same_gap(self, cand: GoalCandidate) -> GoalCandidate | None:
+        """The gap goal `cand`'s pair shows on the current map (the map's gap goal nearest it, within the
+        peak separation), or None when no pair of instances shows a usable gap there any more."""
+        sep = self.config.goals.min_separation_m
+        gaps = [g for g in between_goals(self.costmap, self.referents, self._referent[1], self.env.pose,
+                                         self.config.goals, stop_short_m=self.config.goal_tolerance_m)
+                if moved_m(cand, g) <= sep]
+        return min(gaps, key=lambda g: moved_m(cand, g), default=None)
 
     def _recover(self, leg: Leg, progress: ProgressChecker, recoveries) -> None:
         """No progress: run the next recovery behaviour, look again and replan (Fallback after too many)."""
@@ -497,11 +512,14 @@ class Navigator:
         round the cone three times and the robot clipped it).
         """
         sep = self.config.goals.min_separation_m
-        same = [c for c in self.candidates()
-                if math.hypot(c.peak_xy[0] - cand.peak_xy[0], c.peak_xy[1] - cand.peak_xy[1]) < sep]
-        if not same:
+        if self._keeps_gap(cand):
+            new = self._same_gap(cand)
+        else:
+            same = [c for c in self.candidates()
+                    if math.hypot(c.peak_xy[0] - cand.peak_xy[0], c.peak_xy[1] - cand.peak_xy[1]) < sep]
+            new = same[0] if same else None
+        if new is None:
             return None
-        new = same[0]
         if moved_m(cand, new) <= 0.1 or not self.reachable(new):
             return None
         if not blocked:
@@ -520,8 +538,8 @@ class Navigator:
         peaks exclude those given up before.
         """
         ratio = self.config.fade_ratio
-        if ratio <= 0:
-            return None, 0.0
+        if ratio <= 0 or (self._keeps_gap(cand) and self._same_gap(cand) is not None):
+            return None, 0.0  # a gap its pair still shows is the map's to move, not the fused layer's
         now = self._peak_score_now(cand)
         if not is_fading(now, support, self.refusal_threshold, ratio):
             return None, now

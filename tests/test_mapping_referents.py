@@ -6,7 +6,7 @@ import numpy as np
 from shapely.geometry import Point, box
 
 from mapnav.geometry import Pose2D
-from mapnav.goals import GoalSelectionConfig, between_goal, instance_goal
+from mapnav.goals import GoalSelectionConfig, between_goal, between_goals, instance_goal
 from mapnav.mapping import CostMap
 from mapnav.mapping.referents import ReferentLayer
 from mapnav.tasks.regions import strip_between
@@ -66,6 +66,41 @@ def test_between_goal_stands_in_the_strip_of_the_two_crates():
     assert true_strip.contains(Point(goal.x, goal.y))
     assert abs(goal.y) < 0.1  # the middle of the gap, not its rim
     assert cm.cost_at((goal.x, goal.y)) < GoalSelectionConfig().max_goal_cost
+
+
+def test_whole_instances_join_the_lit_ends_of_one_bench_and_never_two_crates():
+    bench = (3.0, -0.8, 0.0, 3.4, 0.8, 0.5)  # 1.6 m across the view, seen face-on
+    f = make_frame(boxes=[bench])
+    on = f.seg == FIRST_BOX_ID
+    cols = np.nonzero(on.any(axis=0))[0]
+    third = (cols.max() - cols.min()) // 3
+    heat = np.zeros(f.shape, np.float32)
+    heat[:, : cols.min() + third] = 0.9  # its two ends lit, its middle not (seen, evidence 0)
+    heat[:, cols.max() - third + 1:] = 0.9
+    cm = CostMap((-2.0, -4.0), (10.0, 8.0))
+    layer = ReferentLayer(cm, ("bench",))
+    cm.update(f)
+    layer.add(f, {"bench": np.where(on, heat, 0.0).astype(np.float32)})
+    assert len(layer.instances("bench", 0.45, 5)) == 2  # the lit faces
+    (whole,) = layer.instances("bench", 0.45, 5, whole=True)
+    assert whole.footprint.bounds[3] - whole.footprint.bounds[1] > 1.2
+    f = make_frame(boxes=[LEFT, RIGHT])  # two crates 1.2 m apart: free floor between them
+    cm, layer = _layer([(f, _heats(f, {0: 0.9, 1: 0.9}))])
+    assert len(layer.instances("box", 0.45, 5, whole=True)) == 2
+
+
+def test_between_goals_offer_every_usable_gap_tightest_first():
+    beyond = (4.8, 1.4, 0.0, 5.2, 1.8, 0.6)  # a third crate beyond the left one: two wider gaps
+    f = make_frame(boxes=[LEFT, RIGHT, beyond])
+    cm, layer = _layer([(f, _heats(f, {0: 0.9, 1: 0.9, 2: 0.9}))])
+    start = Pose2D(0.0, 0.0, 0.0)
+    gaps = list(between_goals(cm, layer, ("box", "box"), start, GoalSelectionConfig()))
+    assert len(gaps) == 3 and all(g.source == "gap" for g in gaps)
+    assert abs(gaps[0].y) < 0.1  # left-right, 1.2 m apart: the tightest first
+    left_beyond = strip_between(box(3.0, 0.6, 3.4, 1.0), box(4.8, 1.4, 5.2, 1.8))  # 1.46 m apart
+    assert left_beyond.buffer(0.1).contains(Point(gaps[1].x, gaps[1].y))
+    first = between_goal(cm, layer, ("box", "box"), start)
+    assert (first.x, first.y) == (gaps[0].x, gaps[0].y)
 
 
 def test_between_goal_needs_two_instances_and_a_gap_the_robot_fits():

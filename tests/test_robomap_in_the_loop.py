@@ -1,7 +1,7 @@
 """The default grounder in the closed loop: the shipped robomap model drives fixed episodes end to end
 (real simulator, costmap, planner, follower) and the outcomes hold with margin: a reach, a refusal,
-a fallback from a fenced-in target to the reachable one, a between goal placed from the map, a side goal
-snapped into the map's side box, and a goal d metres along a path."""
+a fallback from a fenced-in target to the reachable one, a between goal placed from the map and kept
+while the map shows its pair, a side goal snapped into the map's side box, and a goal d metres along a path."""
 
 from __future__ import annotations
 
@@ -67,6 +67,21 @@ def test_robomap_stops_in_the_gap_between_two_trees() -> None:
     assert row["outcome"] == "reached" and row["success"], row["reason"]
     assert row["distance_to_region"] == 0.0 and row["collisions"] == 0
     assert row["looked_around"]  # a confident first view, and still one turn before choosing
+
+
+def test_robomap_keeps_the_gap_of_its_pair_while_the_map_shows_it() -> None:
+    # measured: the gap of the two trees is the first goal (the stream scores it 0.00); without keep_gap it
+    # was left as faded for a peak at 0.78 and then for the gap beside a lit fragment 2.2 m from a tree, and
+    # the robot stopped 2.75 m from the region; with it, inside the strip (27.0 s simulated)
+    from dataclasses import replace
+
+    from mapnav.nav.config import NavConfig
+
+    row = _row("dev", "random-outdoor-3000008-between-tree-tree")
+    assert row["outcome"] == "reached" and row["success"], row["reason"]
+    assert row["distance_to_region"] == 0.0 and row["collisions"] == 0 and row["fallbacks"] == 0
+    left = _row("dev", "random-outdoor-3000008-between-tree-tree", nav=replace(NavConfig(), keep_gap=False))
+    assert not left["success"] and left["fallbacks"] >= 1 and left["distance_to_region"] > 1.0
 
 
 def test_robomap_stops_inside_the_side_box_behind_the_chair() -> None:

@@ -15,6 +15,7 @@ refine_within_m: 2.5      # re-place the goal from the fused map when this close
 max_refinements: 3        # per candidate (and twice as many re-placements of a goal the map blocked)
 max_fallbacks: 10         # candidates given up before the episode fails
 fade_ratio: 0.6           # leave a goal whose fused score fell below the threshold and this x its best (0: never)
+keep_gap: true            # a between goal in a pair's gap keeps that pair while the map shows its gap (no fading)
 max_recoveries: 3         # recovery behaviours per candidate before falling back
 anchor_fraction: 0.5      # view-relative goals: cells of the anchor view at least this x its hottest ...
 anchor_margin_m: 1.0      # ... grown by this many metres are where the goal may be (CostMap.anchor)

@@ -21,6 +21,12 @@ from mapnav.mapping.costmap import CostMap
 from mapnav.mapping.projection import pixel_rays, resize_to_frame
 
 MERGE_CELLS = 2  # groups this many cells apart are one object (its faces seen from several places)
+# object cells this many cells apart are one body (the rays hit a far object a few cells apart; two objects of
+# a world stand at least 0.6 m = 12 cells apart)
+BODY_CELLS = 3
+# lit groups on one body are one instance when together they fit the category's solid footprint, this much
+# larger (sizes vary by 15 %) plus this many metres (the seen cells' spread)
+FIT_SCALE, FIT_MARGIN_M = 1.15, 0.15
 
 
 @dataclass(frozen=True)
@@ -84,9 +90,12 @@ class ReferentLayer:
         wsum = self._weight[window]
         return np.where(wsum > 0, self._sum[category][window] / np.maximum(wsum, 1e-9), 0.0).astype(np.float32)
 
-    def instances(self, category: str, min_evidence: float, min_cells: int = 3) -> list[PerceivedInstance]:
+    def instances(self, category: str, min_evidence: float, min_cells: int = 3,
+                  whole: bool = False) -> list[PerceivedInstance]:
         """The perceived instances of `category`: groups of object cells whose evidence is at least
-        `min_evidence` (and half the category's best), MERGE_CELLS apart at most, with `min_cells` or more."""
+        `min_evidence` (and half the category's best), MERGE_CELLS apart at most, with `min_cells` or more.
+        `whole`: the groups on one body of object cells that together fit the category's footprint are one
+        instance (`_one_per_body`): a whole object, not the faces a view lit (the side rules complete a face)."""
         import cv2
         from shapely.geometry import MultiPoint
 
@@ -107,14 +116,63 @@ class ReferentLayer:
         labels = np.where(mask > 0, labels, 0)
         res = cm.resolution
         out = []
-        for k in range(1, n):
-            ii, jj = np.nonzero(labels == k)
+        groups = [g for g in (np.nonzero(labels == k) for k in range(1, n)) if len(g[0])]
+        for ii, jj in (_one_per_body(groups, occupied, category, res) if whole else groups):
             if len(ii) < min_cells:
                 continue
             xy = cm.cell_to_world(np.stack([ii + win[0].start, jj + win[1].start], axis=1))
             footprint = MultiPoint([tuple(p) for p in xy]).convex_hull.buffer(res / 2.0, join_style="mitre")
             out.append(PerceivedInstance(category, footprint, float(ev[ii, jj].mean()), int(len(ii))))
         return out
+
+
+def _solid_fit(category: str) -> tuple[float, float]:
+    """(long, short) metres the lit cells of one instance of `category` can span."""
+    from mapnav.sim.categories import CATEGORIES
+
+    cat = CATEGORIES[category]
+    if cat.footprint == "circle":
+        d = cat.solid_scale * max(cat.size[0], cat.size[1])
+        dims = (d, d)
+    else:
+        dims = (max(cat.size[0], cat.size[1]), min(cat.size[0], cat.size[1]))
+    return tuple(FIT_SCALE * d + FIT_MARGIN_M for d in dims)
+
+
+def _one_per_body(groups: list, occupied: np.ndarray, category: str, res: float) -> list:
+    """The cells (ii, jj) of each instance: the lit `groups` (ii, jj) on one body of object cells joined
+    while together they fit the category's footprint. Why: a crate seen from two sides lights two faces a
+    few cells apart, and the "gap" between them was the tightest of the map's pairs; two objects stand apart
+    (free floor between them), so they are never one body."""
+    import cv2
+    from shapely.geometry import MultiPoint
+
+    if len(groups) < 2:
+        return groups
+    k = 2 * BODY_CELLS + 1
+    body = cv2.morphologyEx(occupied.astype(np.uint8), cv2.MORPH_CLOSE,
+                            cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (k, k)))
+    _, bodies = cv2.connectedComponents(body, connectivity=8)
+    long_max, short_max = _solid_fit(category)
+
+    def fits(ii, jj) -> bool:
+        rect = MultiPoint(np.stack([ii, jj], axis=1).astype(np.float64) * res).minimum_rotated_rectangle
+        if rect.geom_type == "Polygon":
+            short, long = sorted(np.hypot(*np.diff(np.asarray(rect.exterior.coords)[:3], axis=0).T))
+        else:  # the cells lie on a line (or are one cell)
+            short, long = 0.0, float(rect.length)
+        return long <= long_max + 1e-9 and short <= short_max + 1e-9
+
+    merged: list[tuple[int, np.ndarray, np.ndarray]] = []  # (body, ii, jj), biggest groups first
+    for ii, jj in sorted(groups, key=lambda g: -len(g[0])):
+        b = int(bodies[ii[0], jj[0]])
+        for m, (mb, mi, mj) in enumerate(merged):
+            if mb == b and fits(np.concatenate([mi, ii]), np.concatenate([mj, jj])):
+                merged[m] = (mb, np.concatenate([mi, ii]), np.concatenate([mj, jj]))
+                break
+        else:
+            merged.append((b, ii, jj))
+    return [(ii, jj) for _, ii, jj in merged]
 
 
 def completed_footprint(instance: PerceivedInstance, from_xy) -> object:

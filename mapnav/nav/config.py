@@ -38,6 +38,11 @@ class NavConfig:
     max_refinements: int = 3  # per candidate (and twice as many re-placements of a goal the map blocked)
     max_fallbacks: int = 10
     fade_ratio: float = 0.6  # leave a goal whose fused score fell below threshold and this x its own (0: never)
+    # a gap goal keeps its pair while the map still shows that pair's gap: it does not fade (the relation stream
+    # never scored it: a right gap at 0.00 was left for a wrong peak), refinement re-places it within that gap,
+    # and it moves to another pair's gap only once its own is gone (a lit fragment beside a chair or a tree
+    # makes a tighter "gap" for a few views; dev: two right gaps were left for such)
+    keep_gap: bool = True
     max_recoveries: int = 3  # per candidate, before falling back
     anchor_fraction: float = 0.5  # view-relative goals: the anchor view's cells >= this x its hottest ...
     anchor_margin_m: float = 1.0  # ... grown by this much are where the goal may be (CostMap.anchor)

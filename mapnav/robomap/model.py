@@ -60,6 +60,9 @@ MODEL_CONFIGS: dict[str, ModelConfig] = {
     "sim-small-tokens": ModelConfig(backbone=BackboneConfig(fusion="film_attention", text_tokens=24)),
     "sim-small-tokens2": ModelConfig(backbone=BackboneConfig(fusion="film_attention", text_tokens=24, attn_layers=2)),
     "sim-small-bilinear": ModelConfig(decoder=DecoderConfig(name="bilinear")),
+    # 96 channels and one attention layer: 8.3 ms a forward against the tokens2 model's 12.8 (a 14.5 ms render),
+    # room for the ground stream in the render's time (configs/train/sim-small-fast.yaml; not shipped)
+    "sim-small-fast": ModelConfig(backbone=BackboneConfig(fusion="film_attention", text_tokens=24, channels=96)),
     "effnet-lite0": ModelConfig(backbone=BackboneConfig(trunk="effnet-lite0")),
 }
 DEFAULT_MODEL = "sim-small"

@@ -32,9 +32,8 @@ from mapnav.control.checkers import GoalChecker, ProgressChecker
 from mapnav.control.follower import RegulatedPurePursuit
 from mapnav.control.recoveries import default_recoveries
 from mapnav.geometry import wrap_angle
-from mapnav.goals import (ACCEPT, EXPLORE, LOOK_AROUND, LOOK_CLOSER, Decision, GoalCandidate, between_goal,
-                          between_goals, exploration_goals, instance_goal, select_goals, side_boxes, side_goal,
-                          side_snap)
+from mapnav.goals import (ACCEPT, EXPLORE, LOOK_AROUND, LOOK_CLOSER, Decision, GoalCandidate, between_goals,
+                          exploration_goals, instance_goal, select_goals, side_boxes, side_goal, side_snap)
 from mapnav.grounding import Grounder, Heatmap
 from mapnav.mapping.costmap import CostMap
 from mapnav.nav.config import NavConfig
@@ -82,6 +81,8 @@ class Navigator:
         self._anchor_view: tuple[float, float, np.ndarray | None] = (-1.0, 0.0, None)  # (confidence, t, support)
         self._left_start = False  # the robot drove off before the goal was chosen (a closer look)
         self._referent: tuple[str, tuple[str, ...]] | None = None  # (between | nearest | farthest, categories)
+        self._gaps_at: tuple | None = None  # (map updates, pose) the cached gaps were placed for
+        self._gaps_cached: list[GoalCandidate] = []
         self.referents = None  # mapping.referents.ReferentLayer of those categories
         self._start = env.pose
         self._along_m: float | None = None  # the distance of "d m along the path"
@@ -478,10 +479,20 @@ class Navigator:
         """The gap goal `cand`'s pair shows on the current map (the map's gap goal nearest it, within the
         peak separation), or None when no pair of instances shows a usable gap there any more."""
         sep = self.config.goals.min_separation_m
-        gaps = [g for g in between_goals(self.costmap, self.referents, self._referent[1], self.env.pose,
-                                         self.config.goals, stop_short_m=self.config.goal_tolerance_m)
-                if moved_m(cand, g) <= sep]
+        gaps = [g for g in self._gaps() if moved_m(cand, g) <= sep]
         return min(gaps, key=lambda g: moved_m(cand, g), default=None)
+
+    def _gaps(self) -> list[GoalCandidate]:
+        """Every usable gap of the map's instances (`goals.between_goals`, the specs' order first), placed
+        once per map update (`CostMap.frames`; the loop changes the map only by `update_map`) and robot
+        pose: the fade check, the map-following and the refinement of one view all ask for them."""
+        p = self.env.pose
+        at = (self.costmap.frames, p.x, p.y, p.yaw)
+        if at != self._gaps_at:
+            self._gaps_cached = list(between_goals(self.costmap, self.referents, self._referent[1], p,
+                                                   self.config.goals, stop_short_m=self.config.goal_tolerance_m))
+            self._gaps_at = at
+        return self._gaps_cached
 
     def _recover(self, leg: Leg, progress: ProgressChecker, recoveries) -> None:
         """No progress: run the next recovery behaviour, look again and replan (Fallback after too many)."""
@@ -621,8 +632,8 @@ class Navigator:
         relation, cats = self._referent
         cfg = self.config.goals
         if relation == "between":
-            return between_goal(self.costmap, self.referents, cats, self.env.pose, cfg,
-                                stop_short_m=self.config.goal_tolerance_m)
+            gaps = self._gaps()
+            return gaps[0] if gaps else None
         if relation in SIDE_RELATIONS:
             return side_goal(self.costmap, self.referents, relation, cats[0], self._start, self.env.pose, cfg)
         found = self.referents.instances(cats[0], cfg.referent_min_evidence, cfg.referent_min_cells)

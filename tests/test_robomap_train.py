@@ -141,3 +141,35 @@ def test_cli_reports_bad_config_in_one_line(tmp_path, capsys):
     assert exc.value.code == 2
     err = capsys.readouterr().err.strip()
     assert "field 'lr'" in err and "\n" not in err
+
+
+def test_calibrate_only_rechooses_the_conditioning_for_a_new_image_model(tmp_path, data_dir, encoder):
+    """`mapnav train text.yaml --calibrate-only` keys the text side's conditioning to the image model it
+    is given and leaves the text side's weights as they were."""
+    import shutil
+
+    from mapnav.cli import main
+    from mapnav.robomap.understanding import SHIPPED_TEXT, conditioning_for
+
+    train(_cfg(data_dir, tmp_path / "img"), progress=False, text_encoder=encoder)
+    image = tmp_path / "img" / "final.safetensors"
+    text = tmp_path / "text.safetensors"
+    shutil.copy(SHIPPED_TEXT, text)
+    shutil.copy(SHIPPED_TEXT.with_suffix(".json"), text.with_suffix(".json"))
+    weights_before = text.read_bytes()
+    assert conditioning_for(json.loads(text.with_suffix(".json").read_text()), image) is None
+    cfg = tmp_path / "text.yaml"
+    cfg.write_text(f"kind: text\nout: {text}\ncalibrate_image: {image}\ncalibrate_data: {data_dir}\n"
+                   "min_confidence_candidates: [0.9, 0.0]\n")
+    main(["train", str(cfg), "--calibrate-only"])
+    doc = json.loads(text.with_suffix(".json").read_text())
+    cond = doc["meta"]["conditioning"]
+    assert set(cond["val_peak_in_region"]) == {"as_worded", "0.9", "0"} and cond["val_samples"] == 3
+    if cond["chosen"] is not None:  # kept only when it beat the words as said on val
+        assert conditioning_for(doc, image) == cond
+    assert doc["meta"]["train_config"] and text.read_bytes() == weights_before
+    (tmp_path / "none.yaml").write_text(f"kind: text\nout: {tmp_path / 'none.safetensors'}\n"
+                                        f"calibrate_image: {image}\ncalibrate_data: {data_dir}\n")
+    with pytest.raises(SystemExit) as exc:
+        main(["train", str(tmp_path / "none.yaml"), "--calibrate-only"])
+    assert exc.value.code == 2

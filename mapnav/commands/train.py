@@ -7,6 +7,8 @@ calibration on val, `--out` naming its .json file.
 
 The config is a typed YAML file (see configs/train/sim-small.yaml; unknown keys are an error).
 `--resume` continues exactly from OUT/last.safetensors; `--out` overrides the config's output directory.
+`--calibrate-only` (a `kind: text` config) redoes only the choice of how the image model hears the text
+side, for a new image model.
 """
 
 from __future__ import annotations
@@ -27,6 +29,9 @@ def register(app: typer.Typer) -> None:
         loss: str = typer.Option(None, help="override the loss: bce or softmax_ce"),
         fusion: str = typer.Option(None, help="override the text fusion: film, attention, film_attention"),
         steps: int = typer.Option(None, help="override the number of steps"),
+        calibrate_only: bool = typer.Option(False, "--calibrate-only", help="for a `kind: text` config: keep the "
+                                            "text side at `out` and choose only how the image model hears it "
+                                            "(after the image model changed)"),
     ) -> None:
         """Train the RoboMAP grounding model (or, for a `kind: text` config, its text side; for a
         `kind: ground_stream` config, its ground-plane relation stream; for a `kind: confidence` config,
@@ -40,11 +45,22 @@ def register(app: typer.Typer) -> None:
             from mapnav.robomap.understanding import load_text_train_config
 
             tcfg = load_text_train_config(config, out=out, steps=steps)
+            if calibrate_only:
+                from mapnav.robomap.text_training import recalibrate_conditioning
+
+                report = recalibrate_conditioning(tcfg)
+                typer.echo(json.dumps({"out": str(tcfg.out), "conditioning": report}))
+                return
             _, metrics = train_text_side(tcfg)
             typer.echo(json.dumps({"out": str(tcfg.out), "seconds": metrics["seconds"],
                                    "val_relation": metrics["val"]["relation"],
                                    "val_referent": metrics["val"]["referent"], "history": metrics["history"]}))
             return
+
+        if calibrate_only:
+            from mapnav.errors import MapnavError
+
+            raise MapnavError("--calibrate-only is for a `kind: text` config")
 
         if config_kind(config) == "ground_stream":
             from mapnav.robomap.ground_train import load_stream_config, train_stream

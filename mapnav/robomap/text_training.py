@@ -6,6 +6,7 @@ runs the whole robomap grounder, which reads the text side.
 
 from __future__ import annotations
 
+import json
 import math
 import time
 from pathlib import Path
@@ -113,6 +114,32 @@ def train_text_side(cfg: TextTrainConfig, progress: bool = True, words: WordPiec
             if is_shipped(out):
                 pin_weights(out)
     return model, metrics
+
+
+def recalibrate_conditioning(cfg: TextTrainConfig, progress: bool = True) -> dict[str, Any]:
+    """Choose the conditioning again for the text side already at cfg.out, with cfg.calibrate_image.
+
+    The choice is keyed to the image weights' sha256, so a new image model needs it redone; the text
+    side itself does not depend on the image model, and its weights are left as they are. Only its
+    .json changes (re-pinned when shipped)."""
+    from mapnav.errors import MapnavError
+    from mapnav.fileio import read_json_config, write_text_atomic
+    from mapnav.robomap.model import is_shipped, pin_weights
+    from mapnav.robomap.understanding import TEXT_FORMAT
+
+    out = Path(cfg.out)
+    if cfg.calibrate_image is None or cfg.calibrate_data is None:
+        raise MapnavError("--calibrate-only needs calibrate_image and calibrate_data in the config")
+    if not out.is_file() or not out.with_suffix(".json").is_file():
+        raise MapnavError(f"--calibrate-only: no text side at {out} (+ .json) to calibrate; train it first")
+    report = calibrate_conditioning(out, cfg.calibrate_image, cfg.calibrate_data, cfg.min_confidence_candidates,
+                                    cfg.max_false_refusal, progress=progress)
+    doc = read_json_config(out.with_suffix(".json"), TEXT_FORMAT, "mapnav text-side config")
+    doc.setdefault("meta", {})["conditioning"] = report
+    write_text_atomic(out.with_suffix(".json"), json.dumps(doc, indent=2))
+    if is_shipped(out):
+        pin_weights(out)
+    return report
 
 
 def calibrate_conditioning(text_weights: Path, image_weights: Path, val_dir: Path, candidates: list[float],

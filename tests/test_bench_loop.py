@@ -54,6 +54,8 @@ def test_ratios_are_computed_from_the_stage_figures(bench):
     assert f["decision_over_render"] == pytest.approx(f["decision_ms"] / f["render_ms"])
     assert f["ahd_over_bilinear"] == pytest.approx(f["ahd_decoder_ms"] / f["bilinear_decoder_ms"])
     assert 0 < f["ahd_share_of_forward"] < 1  # the decoder is part of the forward it is compared with
+    assert f["forward_with_stream_over_render"] == pytest.approx(
+        (f["model_forward_ms"] + f["stream_forward_ms"]) / f["model_render_ms"])  # the shipped stream timed too
     assert f["projection_loop_over_vectorised"] == pytest.approx(f["projection_loop_ms"] / f["projection_ms"])
     # the decision contains its parts
     for w in bench["worlds"]:

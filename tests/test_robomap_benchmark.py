@@ -202,6 +202,17 @@ def test_timing_reports_positive_figures_and_their_ratios():
     assert t["forward_over_render"] == pytest.approx(t["forward_ms"] / t["render_ms"])
     assert t["ahd_over_bilinear"] == pytest.approx(t["ahd_decoder_ms"] / t["bilinear_decoder_ms"])
     assert torch.get_num_threads() >= 1
+    assert "stream_ms" not in t  # no ground stream given, none timed
+
+
+def test_timing_puts_the_ground_stream_beside_the_forward():
+    from mapnav.robomap.ground_stream import RelationStream, StreamConfig
+
+    torch.manual_seed(0)
+    t = bm.timing(build_model(TINY, pretrained_trunk=False), repeats=3,
+                  stream=RelationStream(StreamConfig(width=8, blocks=1, floor_colour=True)))
+    assert t["stream_ms"] > 0 and t["stream_min_ms"] <= t["stream_ms"]
+    assert t["forward_with_stream_over_render"] == pytest.approx((t["forward_ms"] + t["stream_ms"]) / t["render_ms"])
 
 
 def test_heldout_set_matches_the_bench_settings_and_reuses_the_cache(tmp_path, monkeypatch):

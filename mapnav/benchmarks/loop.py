@@ -5,6 +5,8 @@ in the same run (stages alternate round by round, so a busy machine slows all of
 - grounding (grounder.predict + predict_ground: the image model on one batch of the instruction and the
   objects it names and, for robomap, its ground stream; 2 threads) <= 1.0x the camera render
   (env.observe, 224 x 224);
+- the image model's forward plus the ground stream's (batch 1, 2 threads) <= 1.0x the render, the three
+  timed round by round;
 - the AHD decoder <= 20 % of the whole model forward (timed side by side; the decoder should be light next
   to the backbone), reported beside AHD / bilinear on the same backbone features;
 - the whole decision (render -> ground -> map update -> candidates -> reachability -> plan) <= 2.0x render;
@@ -45,6 +47,7 @@ GOTO_RSS_LIMIT_BYTES = 1.5e9
 # (figure key, comparison, limit, description); the figures are computed by `targets`.
 TARGETS: tuple[tuple[str, str, float, str], ...] = (
     ("grounding_over_render", "<=", 1.0, "grounding forward / camera render"),
+    ("forward_with_stream_over_render", "<=", 1.0, "image model + ground stream forward / camera render"),
     ("ahd_share_of_forward", "<=", 0.20, "AHD decoder / model forward (share)"),
     ("decision_over_render", "<=", 2.0, "decision (frame -> plan) / camera render"),
     ("planning_median_ms", "<=", 50.0, "median planning time (navigator's planner), ms"),
@@ -383,7 +386,8 @@ def run_loop_benchmark(frames: int = 10, worlds: tuple[str, ...] = STANDARD_WORL
             log(f"bench: {case.world}: {frames} decision(s)")
             rows.append(bench_world(case, grounder, trained, frames, names))
         log("bench: model forward vs render, AHD vs bilinear decoder")
-        tm = bm.timing(grounder.model, repeats=max(5, 2 * frames), world=cases[0].world)
+        tm = bm.timing(grounder.model, repeats=max(5, 2 * frames), world=cases[0].world,
+                       stream=getattr(grounder, "stream", None))
         goto_fig = None
         if goto:
             log(f"bench: peak RSS of `mapnav goto` ({cases[0].world}, <= {goto_max_time_s:g} s simulated)")
@@ -413,6 +417,8 @@ def run_loop_benchmark(frames: int = 10, worlds: tuple[str, ...] = STANDARD_WORL
         "bilinear_decoder_ms": tm["bilinear_decoder_ms"],
         "grounding_over_render": ratio(stages["grounding"], stages["render"]),
         "model_forward_over_render": tm["forward_over_render"],
+        "stream_forward_ms": tm.get("stream_ms"),
+        "forward_with_stream_over_render": tm.get("forward_with_stream_over_render"),
         "ahd_over_bilinear": tm["ahd_over_bilinear"],
         "ahd_share_of_forward": tm["ahd_share_of_forward"],
         "decision_over_render": ratio(stages["decision"], stages["render"]),

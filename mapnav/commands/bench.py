@@ -86,6 +86,8 @@ def _loop_tables(r: dict):
               *[_ms(w["projection_loop_ms"]) for w in worlds])
     tm = r["timing"]
     t.add_row("model forward (timing(), interleaved with render)", _ms(tm["forward_ms"]), style="dim")
+    if "stream_ms" in tm:
+        t.add_row("ground stream forward (same rounds)", _ms(tm["stream_ms"]), style="dim")
     t.add_row("AHD decoder / bilinear decoder (same features)",
               f"{_ms(tm['ahd_decoder_ms'])} / {_ms(tm['bilinear_decoder_ms'])}", style="dim")
     t.add_row("AHD decoder share of the model forward", f"{100 * tm['ahd_share_of_forward']:.1f} %", style="dim")
@@ -197,6 +199,9 @@ def _timing_table(tm: dict):
     t.add_row("model forward (whole model + sigmoid)", f"{tm['forward_ms']:.2f}", f"{tm['forward_min_ms']:.2f}")
     t.add_row(f"PyBullet render of one frame ({tm['world']})", f"{tm['render_ms']:.2f}", f"{tm['render_min_ms']:.2f}")
     t.add_row("forward / render", f"{tm['forward_over_render']:.2f}x", "")
+    if "stream_ms" in tm:
+        t.add_row("ground stream forward (one view's grid)", f"{tm['stream_ms']:.2f}", f"{tm['stream_min_ms']:.2f}")
+        t.add_row("(forward + ground stream) / render", f"{tm['forward_with_stream_over_render']:.2f}x", "")
     t.add_row("backbone only", f"{tm['backbone_ms']:.2f}", "")
     t.add_row("AHD decoder", f"{tm['ahd_decoder_ms']:.3f}", f"{tm['ahd_decoder_min_ms']:.3f}")
     t.add_row("bilinear decoder (same features)", f"{tm['bilinear_decoder_ms']:.3f}",
@@ -293,7 +298,7 @@ def grounding_cmd(
                                         wording=wording, threads=threads)
         threshold, source = metrics["threshold"], metrics["threshold_source"]
         metrics["conditioning"] = grounder.conditioning
-        tm = bm.timing(model, repeats=repeats)
+        tm = bm.timing(model, repeats=repeats, stream=grounder.stream)
         result.update({"weights": str(weights_path), "metrics": metrics, "timing": tm, "understanding": understood})
         words = "" if wording == "as_is" else f", {wording} wording"
         console.print(_relation_table(metrics, f"RoboMAP grounding: {weights_path.name} on {data} ({split}{words})"))

@@ -274,7 +274,25 @@ def forward_ms(model, repeats: int = 20) -> float:
         torch.set_num_threads(prev)
 
 
-def timing(model, repeats: int = 20, world: str = "sweepers") -> dict[str, Any]:
+def _stream_fn(stream):
+    import torch
+
+    from mapnav.mapping.ground import GROUND_GRID
+    from mapnav.robomap.ground_stream import relation_index, stream_logits
+
+    stream.eval()
+    rows, cols = GROUND_GRID.shape
+    x = torch.rand(1, stream.config.in_channels, rows, cols, generator=torch.Generator().manual_seed(2))
+    rel = relation_index("behind")
+
+    def run():
+        with torch.inference_mode():
+            stream_logits(stream, x, rel, 0.0)
+
+    return run
+
+
+def timing(model, repeats: int = 20, world: str = "sweepers", stream=None) -> dict[str, Any]:
     """Forward vs render time in the same run, and AHD vs bilinear decoding of the same backbone features.
 
     Render = SimEnv.observe() on a shipped world (PyBullet TinyRenderer: 224 x 224 RGB + depth + seg).
@@ -283,7 +301,9 @@ def timing(model, repeats: int = 20, world: str = "sweepers") -> dict[str, Any]:
     forward_over_render, backbone_ms, ahd_decoder_ms, bilinear_decoder_ms, ahd_over_bilinear, and
     ahd_share_of_forward (AHD over the whole forward, the two alternating in the decoder rounds). The AHD
     decoder is the model's own when it is one, else a fresh AHD of its config; the bilinear one is fresh
-    (timing does not depend on weight values).
+    (timing does not depend on weight values). With `stream` (the ground stream), its network on one
+    view's grid takes its turn in the same rounds: stream_ms and forward_with_stream_over_render, the
+    image model's forward plus the stream's over the render.
     """
     import torch
 
@@ -295,7 +315,10 @@ def timing(model, repeats: int = 20, world: str = "sweepers") -> dict[str, Any]:
     torch.set_num_threads(THREADS)
     try:
         with SimEnv(load_world(world)) as env:
-            main = _interleaved_ms({"forward": _forward_fn(model), "render": env.observe}, repeats)
+            fns = {"forward": _forward_fn(model), "render": env.observe}
+            if stream is not None:
+                fns["stream"] = _stream_fn(stream)
+            main = _interleaved_ms(fns, repeats)
         img, text = _inputs(model, seed=1)
         x = model.normalise(img)
         with torch.inference_mode():
@@ -320,8 +343,11 @@ def timing(model, repeats: int = 20, world: str = "sweepers") -> dict[str, Any]:
         torch.set_num_threads(prev)
     med = {k: float(statistics.median(v)) for k, v in {**main, **parts}.items()}
     low = {k: float(min(v)) for k, v in {**main, **parts}.items()}
+    with_stream = {} if stream is None else {
+        "stream_ms": med["stream"], "stream_min_ms": low["stream"],
+        "forward_with_stream_over_render": (med["forward"] + med["stream"]) / med["render"]}
     return {"forward_ms": med["forward"], "render_ms": med["render"],
-            "forward_over_render": med["forward"] / med["render"],
+            "forward_over_render": med["forward"] / med["render"], **with_stream,
             "backbone_ms": med["backbone"], "ahd_decoder_ms": med["ahd"], "bilinear_decoder_ms": med["bilinear"],
             "ahd_over_bilinear": med["ahd"] / med["bilinear"],
             "ahd_share_of_forward": med["ahd"] / med["forward_again"],

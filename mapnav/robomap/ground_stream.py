@@ -254,16 +254,23 @@ def stream_ground(stream: RelationStream, lifter: Lifter, instruction_heat: np.n
                       rgb if stream.config.floor_colour else None)
     rel = relation_index(None if spec is None else spec.relation)
     dist = float(spec.distance or 0.0) if spec is not None else 0.0
-    bf16 = inference_bf16() if bf16 is None else bf16
     with torch.inference_mode():
-        x = torch.from_numpy(x)[None].contiguous(memory_format=torch.channels_last)  # [1, C, rows, cols]
-        with torch.autocast("cpu", dtype=torch.bfloat16, enabled=bf16):
-            logits = stream(x, torch.tensor([rel]), torch.tensor([dist]))
+        logits = stream_logits(stream, torch.from_numpy(x)[None], rel, dist, bf16)
         height = float(instruction_heat.max()) if confidence is None else float(confidence)
         values = ground_values(logits, torch.tensor([height]))[0]
     return values.numpy().astype(np.float32)
 
 
+def stream_logits(stream: RelationStream, x: torch.Tensor, relation: int, distance: float,
+                  bf16: bool | None = None) -> torch.Tensor:
+    """The stream's inference on one view's inputs x [1, C, rows, cols] (channels_last, bf16 autocast
+    where the CPU computes bf16): what the grounder runs and the benchmark times."""
+    bf16 = inference_bf16() if bf16 is None else bf16
+    x = x.contiguous(memory_format=torch.channels_last)
+    with torch.autocast("cpu", dtype=torch.bfloat16, enabled=bf16):
+        return stream(x, torch.tensor([relation]), torch.tensor([distance]))
+
+
 __all__ = ["COLOUR_CHANNELS", "IN_CHANNELS", "VIEW_CHANNELS", "lifted_colour", "RelationStream", "STREAM_RELATIONS", "StreamConfig", "coordinate_channels",
-           "ground_values", "inference_bf16", "load_stream", "native_bf16", "region_loss", "relation_index", "save_stream", "stream_categories", "stream_ground",
+           "ground_values", "inference_bf16", "load_stream", "native_bf16", "region_loss", "relation_index", "save_stream", "stream_categories", "stream_ground", "stream_logits",
            "stream_inputs"]

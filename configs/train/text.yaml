@@ -9,6 +9,8 @@
 # refusal threshold is calibrated with that choice:
 #   mapnav datagen data/language-val --worlds 20 --views 10 --heldout   # val: held-out seeds, VAL phrasings
 #   mapnav train configs/train/text.yaml
+# After the image model changes, `mapnav train configs/train/text.yaml --calibrate-only` redoes only that
+# choice and threshold for it (the text side's weights stay).
 kind: text
 steps: 800
 batch_size: 128

@@ -140,3 +140,15 @@ def test_the_cli_makes_torch_threads_wait_passively_unless_told_otherwise(given,
     p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=120)
     assert p.returncode == 0, p.stderr[-2000:]
     assert f"OMP_WAIT_POLICY = '{expected}'" in p.stderr, p.stderr[-2000:]
+
+
+def test_without_shipped_weights_the_shipped_recipes_architecture_is_timed(tmp_path, monkeypatch):
+    import mapnav.robomap.grounder as grounder_module
+    from mapnav.benchmarks.loop import make_grounder
+    from mapnav.robomap.model import MODEL_CONFIGS
+    from mapnav.robomap.train import load_train_config
+
+    monkeypatch.setattr(grounder_module, "SHIPPED_WEIGHTS", tmp_path / "missing.safetensors")
+    g, weights, trained = make_grounder(tmp_path, lambda m: None)
+    assert not trained and weights.parent == tmp_path
+    assert g.model.config == MODEL_CONFIGS[load_train_config("configs/train/sim-small.yaml").model]

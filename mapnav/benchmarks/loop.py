@@ -133,12 +133,15 @@ def make_grounder(workdir: Path, log: Callable[[str], None]) -> tuple[Any, Path,
 
     if SHIPPED_WEIGHTS.is_file():
         return RobomapGrounder(SHIPPED_WEIGHTS, threads=2), SHIPPED_WEIGHTS, True
+    from mapnav.fileio import shipped_dir
     from mapnav.robomap.model import build_model, save_model
+    from mapnav.robomap.train import load_train_config
 
-    log(f"bench: no shipped weights at {SHIPPED_WEIGHTS}: timing a freshly built sim-small model "
-        "(same architecture; weights do not change timing), map stages fed the oracle's heatmap")
+    arch = load_train_config(shipped_dir("configs") / "train" / "sim-small.yaml").model  # the shipped recipe's
+    log(f"bench: no shipped weights at {SHIPPED_WEIGHTS}: timing a freshly built {arch} model (the shipped "
+        "recipe's architecture; weights do not change timing), map stages fed the oracle's heatmap")
     path = workdir / "fresh-sim-small.safetensors"
-    save_model(build_model("sim-small", pretrained_trunk=False), path, meta={"note": "untrained, benchmark only"})
+    save_model(build_model(arch, pretrained_trunk=False), path, meta={"note": "untrained, benchmark only"})
     return RobomapGrounder(path, threads=2), path, False
 
 

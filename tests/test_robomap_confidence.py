@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 from mapnav.grounding import Understanding
-from mapnav.robomap.confidence import (ConfidenceCalibration, evidence, fit_calibration, load_calibration,
-                                       referent_presence, save_calibration)
+from mapnav.robomap.confidence import (ConfidenceCalibration, choose_calibration, evidence, fit_calibration,
+                                       load_calibration, referent_presence, save_calibration)
 from mapnav.tasks.spec import GoalSpec
 
 
@@ -30,6 +30,39 @@ def test_referents_presence_is_the_least_seen_named_object_and_the_room_is_alway
     assert referent_presence(None, _peaks()) is None
     assert evidence(0.2, 0.7) == pytest.approx(0.7) and evidence(0.6, None) == pytest.approx(0.6)
     assert evidence(0.9, 0.4) == pytest.approx(0.9)
+
+
+def test_the_evidence_rules_and_the_absent_reading():
+    assert evidence(0.9, 0.4, "referents") == pytest.approx(0.4)  # the referent decides where there is one
+    assert evidence(0.6, None, "referents") == pytest.approx(0.6)  # else the instruction's peak
+    cal = ConfidenceCalibration(refuse_threshold=0.5, evidence_rule="referents", absent_refuses=True)
+    sure, unsure = Understanding("absent", (), 0.99), Understanding("absent", (), 0.6)
+    assert cal.evidence(0.8, None, sure) == 0.0  # the text side is sure the words name nothing a world has
+    assert cal.evidence(0.8, None, unsure) == pytest.approx(0.8)  # not sure: the image decides
+    assert cal.evidence(0.8, 0.3, Understanding("near", ("chair",), 0.99)) == pytest.approx(0.3)
+    assert ConfidenceCalibration(refuse_threshold=0.5).evidence(0.8, None, sure) == pytest.approx(0.8)
+
+
+def test_val_chooses_the_rule_that_refuses_best():
+    """Absent targets whose instruction peak is high but whose referent is dark ("near the hydrant"
+    lights the street), and absent nouns the text side reads as such: val picks the referents rule with
+    the absent reading, and reports every rule's figures."""
+    rng = np.random.default_rng(1)
+    near, absent = Understanding("near", ("hydrant",), 0.99), Understanding("absent", (), 0.99)
+    rows = ([(True, float(p), float(q), near) for p, q in zip(rng.uniform(0.4, 1.0, 300), rng.uniform(0.6, 1.0, 300))]
+            + [(False, float(p), float(q), near) for p, q in zip(rng.uniform(0.6, 1.0, 60), rng.uniform(0.0, 0.4, 60))]
+            + [(False, float(p), None, absent) for p in rng.uniform(0.5, 1.0, 60)])
+    cal, fig, rules = choose_calibration(rows, bound=0.08)
+    assert cal.evidence_rule == "referents" and cal.absent_refuses
+    assert set(rules) == {"larger", "larger+absent", "referents", "referents+absent"}
+    assert fig["refusal_accuracy"] == 1.0 and fig["false_refusal"] <= 0.08 + 1e-9
+    assert rules["larger"]["refusal_accuracy"] < 0.6 < rules["referents"]["refusal_accuracy"] < 1.0
+    # where the instruction's peak tells present from absent and the referents' presence does not, the
+    # larger of the two stays
+    peaks = [(True, float(e), float(q), near) for e, q in zip(rng.uniform(0.5, 1.0, 300), rng.uniform(0.0, 0.3, 300))] + \
+        [(False, float(e), float(q), near) for e, q in zip(rng.uniform(0.0, 0.4, 60), rng.uniform(0.0, 0.3, 60))]
+    cal, fig, _ = choose_calibration(peaks)
+    assert cal.evidence_rule == "larger" and fig["refusal_accuracy"] == 1.0
 
 
 def test_a_relation_with_its_own_scale_is_stretched_onto_the_threshold_and_no_other_is_touched():
@@ -108,7 +141,7 @@ def test_the_shipped_robomap_is_calibrated_and_its_confidence_is_the_evidence_it
     confidence is the calibrated evidence, which the ground heatmap's height and the refusal threshold
     share; the baselines keep the peak and the image model's own threshold."""
     from mapnav.grounding import make_grounder
-    from mapnav.robomap.confidence import SHIPPED_CONFIDENCE, evidence
+    from mapnav.robomap.confidence import SHIPPED_CONFIDENCE
     from mapnav.robomap.grounder import object_text
 
     assert SHIPPED_CONFIDENCE.is_file(), f"the shipped confidence calibration is missing: {SHIPPED_CONFIDENCE}"
@@ -119,8 +152,9 @@ def test_the_shipped_robomap_is_calibrated_and_its_confidence_is_the_evidence_it
     heat = g.predict(sweepers_frame, text)
     peak = float(g.heatmap_224(sweepers_frame.rgb, text).max())
     sweeper = float(g.heatmap_224(sweepers_frame.rgb, object_text("sweeper")).max())
-    expected = g.calibration.confidence(evidence(peak, sweeper), g.understand(text))
-    assert heat.confidence == pytest.approx(expected) and heat.confidence >= min(peak, 1.0) - 1e-6
+    understood = g.understand(text)
+    expected = g.calibration.confidence(g.calibration.evidence(peak, sweeper, understood), understood)
+    assert heat.confidence == pytest.approx(expected)
     assert heat.confidence >= g.refuse_threshold  # two sweepers in plain view: not refused
     assert float(g.predict_ground(sweepers_frame, text).values.max()) == pytest.approx(heat.confidence, abs=1e-4)
     assert g.predict(sweepers_frame, "go to the grand piano").confidence < g.refuse_threshold

@@ -2,12 +2,17 @@
 
 Why not the instruction heatmap's peak alone: the image model is least sure exactly where the words
 need reasoning ("the farthest chair", "free space in the room", "4 m along the path"), while it sees the
-named objects plainly; and a target is absent when what it names is not seen. So the evidence is the
-larger of
+named objects plainly; and a target is absent when what it names is not seen. So the evidence is made of
 - the instruction heatmap's peak, and
 - the referents' presence: the peak of the image model's heatmap of the least-seen named object
   ("go to the chair"); the room is always present; a name the model has no object for (an unknown
-  noun, a path) gives no evidence, and the instruction's peak decides alone.
+  noun, a path) gives no presence, and the instruction's peak decides alone.
+
+Two evidence rules (`EVIDENCE_RULES`): "larger" takes the larger of the two; "referents" takes the
+presence wherever there is one. "Near the hydrant" lights the floor of any street, hydrant or not, so
+an absent target's instruction peak can beat every present one's, while its referent stays dark. And
+where the text side is sure the words name something no world has ("the grand piano"), `absent_refuses`
+leaves no evidence at all. Which rule, and whether the absent reading refuses, is chosen on val.
 
 Its scale is then calibrated on val per understood relation: a relation whose present targets' evidence
 sits lower than the others' (its val quantile `bound` under the threshold) is stretched piecewise-linearly
@@ -20,7 +25,7 @@ from __future__ import annotations
 import time
 from collections import defaultdict
 from pathlib import Path
-from typing import Any, Callable, Iterable
+from typing import Any, Callable, Iterable, Literal
 
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
@@ -28,6 +33,8 @@ from pydantic import BaseModel, ConfigDict, Field
 CONFIDENCE_FORMAT = "mapnav-confidence"
 SHIPPED_CONFIDENCE = Path(__file__).parent / "weights" / "robomap-confidence.json"
 MIN_RELATION_SAMPLES = 10  # present val samples a relation needs for a scale of its own
+EvidenceRule = Literal["larger", "referents"]
+EVIDENCE_RULES: tuple[str, ...] = ("larger", "referents")
 
 
 def referent_presence(spec, object_peak: Callable[[str], float]) -> float | None:
@@ -57,9 +64,16 @@ def relation_key(understood, min_understanding: float) -> str | None:
     return rel
 
 
-def evidence(instruction_peak: float, presence: float | None) -> float:
-    """What the goal's confidence is made of, before calibration."""
-    return float(instruction_peak) if presence is None else max(float(instruction_peak), float(presence))
+def evidence(instruction_peak: float, presence: float | None, rule: EvidenceRule = "larger") -> float:
+    """What the goal's confidence is made of, before calibration (module doc)."""
+    if presence is None:
+        return float(instruction_peak)
+    return float(presence) if rule == "referents" else max(float(instruction_peak), float(presence))
+
+
+def reads_absent(understood, min_understanding: float) -> bool:
+    """Whether the text side is at least min_understanding sure the words name nothing any world has."""
+    return understood.relation == "absent" and understood.confidence >= min_understanding
 
 
 class ConfidenceCalibration(BaseModel):
@@ -71,6 +85,14 @@ class ConfidenceCalibration(BaseModel):
     relation_thresholds: dict[str, float] = {}  # relation -> its val quantile, where below refuse_threshold
     min_understanding: float = Field(0.9, ge=0.0, le=1.0)  # text-side confidence needed to use a relation's scale
     bound: float = Field(0.08, gt=0.0, lt=1.0)  # the false-refusal share the quantiles are taken at
+    evidence_rule: EvidenceRule = "larger"
+    absent_refuses: bool = False  # an absent reading of the words (at min_understanding) leaves no evidence
+
+    def evidence(self, instruction_peak: float, presence: float | None, understood) -> float:
+        """The raw evidence under this calibration's rule (module doc), before `confidence`."""
+        if self.absent_refuses and reads_absent(understood, self.min_understanding):
+            return 0.0
+        return evidence(instruction_peak, presence, self.evidence_rule)
 
     def relation_key(self, understood) -> str | None:
         """The relation whose scale applies: the understood one when the text side is sure of it."""
@@ -89,8 +111,9 @@ class ConfidenceCalibration(BaseModel):
 
 
 def fit_calibration(samples: Iterable[tuple[bool, float, Any]], bound: float = 0.08,
-                    min_understanding: float = 0.9) -> tuple[ConfidenceCalibration, dict[str, Any]]:
-    """samples: (present, evidence, understanding) per val sample -> the calibration and its val figures."""
+                    min_understanding: float = 0.9, **rule) -> tuple[ConfidenceCalibration, dict[str, Any]]:
+    """samples: (present, evidence, understanding) per val sample -> the calibration and its val figures;
+    rule: the evidence rule the samples' evidence was computed by (evidence_rule, absent_refuses)."""
     rows = list(samples)
     present = [(e, u) for p, e, u in rows if p]
     if not present:
@@ -108,8 +131,28 @@ def fit_calibration(samples: Iterable[tuple[bool, float, Any]], bound: float = 0
     own = {k for k, q in quantile.items() if q < t}
     cal = ConfidenceCalibration(refuse_threshold=round(t, 4),
                                 relation_thresholds={k: round(quantile[k], 4) for k in sorted(own)},
-                                min_understanding=min_understanding, bound=bound)
+                                min_understanding=min_understanding, bound=bound, **rule)
     return cal, val_figures(cal, rows)
+
+
+def choose_calibration(samples: Iterable[tuple[bool, float, float | None, Any]], bound: float = 0.08,
+                       min_understanding: float = 0.9) -> tuple[ConfidenceCalibration, dict[str, Any], dict[str, Any]]:
+    """samples: (present, instruction peak, referents' presence, understanding) per val sample -> the
+    calibration of the evidence rule with the best val refusal accuracy (ties: fewer false refusals),
+    its val figures, and every rule's figures by name."""
+    rows = list(samples)
+    fits = {}
+    for rule in EVIDENCE_RULES:
+        for absent_refuses in (False, True):
+            probe = ConfidenceCalibration(refuse_threshold=0.5, min_understanding=min_understanding,
+                                          evidence_rule=rule, absent_refuses=absent_refuses)
+            fits[f"{rule}{'+absent' if absent_refuses else ''}"] = fit_calibration(
+                [(p, probe.evidence(peak, pres, u), u) for p, peak, pres, u in rows], bound, min_understanding,
+                evidence_rule=rule, absent_refuses=absent_refuses)
+    best = max(fits, key=lambda k: (fits[k][1]["refusal_accuracy"], -fits[k][1]["false_refusal"]))
+    cal, figures = fits[best]
+    return cal, figures, {k: {"refusal_accuracy": round(f["refusal_accuracy"], 4), "false_refusal": round(f["false_refusal"], 4),
+                              "refuse_threshold": c.refuse_threshold} for k, (c, f) in fits.items()}
 
 
 def val_figures(cal: ConfidenceCalibration, rows: list[tuple[bool, float, Any]]) -> dict[str, Any]:
@@ -174,13 +217,12 @@ def calibrate(cfg: ConfidenceConfig, g, progress: bool = True) -> dict[str, Any]
     from mapnav.grounding import UNKNOWN
 
     rows = [r for d in cfg.val_data for r in collect(g, d, progress)]
-    cal, figures = fit_calibration([(p, evidence(peak, pres), u) for p, peak, pres, u in rows], cfg.bound,
-                                   cfg.min_understanding)
+    cal, figures, rules = choose_calibration(rows, cfg.bound, cfg.min_understanding)
     # the instruction peak alone against the image model's own threshold, on the same samples
     peak_only = ConfidenceCalibration(refuse_threshold=float(g.refuse_threshold))
     before = val_figures(peak_only, [(p, peak, UNKNOWN) for p, peak, _, _ in rows])
     doc = {"format": CONFIDENCE_FORMAT, "version": 1, "calibration": cal.model_dump(), "val": figures,
-           "val_instruction_peak_alone": before, "val_data": [str(d) for d in cfg.val_data], **g.provenance()}
+           "val_by_evidence_rule": rules, "val_instruction_peak_alone": before, "val_data": [str(d) for d in cfg.val_data], **g.provenance()}
     save_calibration(doc, cfg.out)
     return doc
 
@@ -208,5 +250,5 @@ def load_calibration(path: Path, provenance: dict[str, str]) -> ConfidenceCalibr
     return ConfidenceCalibration.model_validate(doc["calibration"])
 
 
-__all__ = ["CONFIDENCE_FORMAT", "ConfidenceCalibration", "ConfidenceConfig", "SHIPPED_CONFIDENCE", "calibrate", "relation_key",
-           "evidence", "fit_calibration", "load_calibration", "referent_presence", "val_figures"]
+__all__ = ["CONFIDENCE_FORMAT", "ConfidenceCalibration", "ConfidenceConfig", "EVIDENCE_RULES", "SHIPPED_CONFIDENCE", "calibrate",
+           "choose_calibration", "relation_key", "evidence", "fit_calibration", "reads_absent", "load_calibration", "referent_presence", "val_figures"]

@@ -10,8 +10,8 @@ with depth runs the instruction and the objects it names through the image model
 navigator's `predict` and `predict_ground` of one frame make one forward; inference runs under
 torch.inference_mode on 2 threads.
 A heatmap's confidence (what refusal compares with `refuse_threshold`) is the evidence that the goal is
-in view, calibrated per relation on val (`mapnav.robomap.confidence`): the instruction heatmap's peak or,
-when larger, how plainly the image model sees every object the instruction names.
+in view, calibrated per relation on val (`mapnav.robomap.confidence`): how plainly the image model sees
+every object the instruction names, and the instruction heatmap's peak (by the rule val chose).
 `robomap-image`: the same model without the stream and with the peak as its confidence (the navigator
 projects its image heatmap).
 `point`: the same model collapsed to its argmax, a single small Gaussian (sigma = POINT_SIGMA at 224 px)
@@ -240,10 +240,9 @@ class RobomapGrounder(Grounder):
         """How sure the grounder is that the instruction's goal is in this image (module doc)."""
         if self.calibration is None:
             return float(self.heatmap_224(_check_rgb(rgb), instruction).max())
-        from mapnav.robomap.confidence import evidence
-
         peak, presence = self.evidence_parts(_check_rgb(rgb), instruction)
-        return self.calibration.confidence(evidence(peak, presence), self.understand(instruction))
+        understood = self.understand(instruction)
+        return self.calibration.confidence(self.calibration.evidence(peak, presence, understood), understood)
 
     def predict(self, view: View, instruction: str) -> Heatmap:
         """The instruction's image heatmap, whose confidence is the calibrated evidence (module doc); the

@@ -63,6 +63,9 @@ def test_val_chooses_the_rule_that_refuses_best():
         [(False, float(e), float(q), near) for e, q in zip(rng.uniform(0.0, 0.4, 60), rng.uniform(0.0, 0.3, 60))]
     cal, fig, _ = choose_calibration(peaks)
     assert cal.evidence_rule == "larger" and fig["refusal_accuracy"] == 1.0
+    # a recipe that names its candidates gets one of them
+    cal, _, named = choose_calibration(rows, rules=["larger", "larger+absent"])
+    assert cal.evidence_rule == "larger" and cal.absent_refuses and set(named) == {"larger", "larger+absent"}
 
 
 def test_a_relation_with_its_own_scale_is_stretched_onto_the_threshold_and_no_other_is_touched():
@@ -123,6 +126,9 @@ def test_the_confidence_config_is_recognised_and_validated(tmp_path):
     bad = tmp_path / "b.yaml"
     bad.write_text("kind: confidence\nval_data: [a]\nbound: 1.5\n")
     with pytest.raises(MapnavError, match="bound"):
+        load_confidence_config(bad)
+    bad.write_text("kind: confidence\nval_data: [a]\nrules: [largest]\n")
+    with pytest.raises(MapnavError, match="rules"):
         load_confidence_config(bad)
 
 

@@ -20,11 +20,12 @@ SAMPLES_PER_VIEW = 4
 REGRESSION_SEED_OFFSET = 100  # from the start of the regression seed range (the image regression uses 0..)
 MIN_SAMPLES = 100
 # Measured on these 149 samples (122 present, 27 absent) with the shipped model (the stream reading the
-# floor's colours) and its confidence calibration: peak-in-region 0.951 (116 of 122), refusal accuracy
-# 0.963 (26 of 27), false refusals 0.049 (6 of 122). Margins: 6 present samples (0.049), 3 absent (0.111).
+# floor's colours) and its confidence calibration (the text side's absent reading refusing): peak-in-region
+# 0.951 (116 of 122), refusal accuracy 0.963 (26 of 27), false refusals 0.041 (5 of 122). Margins: 6 present
+# samples (0.049), 3 absent (0.111).
 MIN_PEAK_IN_REGION = 0.902
 MIN_REFUSAL_ACC = 0.85
-MAX_FALSE_REFUSAL = 0.099
+MAX_FALSE_REFUSAL = 0.090
 
 
 @pytest.fixture(scope="module")

@@ -35,6 +35,7 @@ SHIPPED_CONFIDENCE = Path(__file__).parent / "weights" / "robomap-confidence.jso
 MIN_RELATION_SAMPLES = 10  # present val samples a relation needs for a scale of its own
 EvidenceRule = Literal["larger", "referents"]
 EVIDENCE_RULES: tuple[str, ...] = ("larger", "referents")
+CANDIDATE_RULES: tuple[str, ...] = ("larger", "larger+absent", "referents", "referents+absent")  # what val chooses from
 
 
 def referent_presence(spec, object_peak: Callable[[str], float]) -> float | None:
@@ -136,19 +137,19 @@ def fit_calibration(samples: Iterable[tuple[bool, float, Any]], bound: float = 0
 
 
 def choose_calibration(samples: Iterable[tuple[bool, float, float | None, Any]], bound: float = 0.08,
-                       min_understanding: float = 0.9) -> tuple[ConfidenceCalibration, dict[str, Any], dict[str, Any]]:
+                       min_understanding: float = 0.9, rules: Iterable[str] = CANDIDATE_RULES
+                       ) -> tuple[ConfidenceCalibration, dict[str, Any], dict[str, Any]]:
     """samples: (present, instruction peak, referents' presence, understanding) per val sample -> the
-    calibration of the evidence rule with the best val refusal accuracy (ties: fewer false refusals),
-    its val figures, and every rule's figures by name."""
+    calibration of the candidate rule (`CANDIDATE_RULES` names) with the best val refusal accuracy
+    (ties: fewer false refusals), its val figures, and every candidate's figures by name."""
     rows = list(samples)
     fits = {}
-    for rule in EVIDENCE_RULES:
-        for absent_refuses in (False, True):
-            probe = ConfidenceCalibration(refuse_threshold=0.5, min_understanding=min_understanding,
-                                          evidence_rule=rule, absent_refuses=absent_refuses)
-            fits[f"{rule}{'+absent' if absent_refuses else ''}"] = fit_calibration(
-                [(p, probe.evidence(peak, pres, u), u) for p, peak, pres, u in rows], bound, min_understanding,
-                evidence_rule=rule, absent_refuses=absent_refuses)
+    for name in rules:
+        rule, _, absent = name.partition("+")
+        probe = ConfidenceCalibration(refuse_threshold=0.5, min_understanding=min_understanding,
+                                      evidence_rule=rule, absent_refuses=bool(absent))
+        fits[name] = fit_calibration([(p, probe.evidence(peak, pres, u), u) for p, peak, pres, u in rows], bound,
+                                     min_understanding, evidence_rule=rule, absent_refuses=bool(absent))
     best = max(fits, key=lambda k: (fits[k][1]["refusal_accuracy"], -fits[k][1]["false_refusal"]))
     cal, figures = fits[best]
     return cal, figures, {k: {"refusal_accuracy": round(f["refusal_accuracy"], 4), "false_refusal": round(f["false_refusal"], 4),
@@ -181,6 +182,7 @@ class ConfidenceConfig(BaseModel):
     val_data: list[Path]
     bound: float = Field(0.08, gt=0.0, lt=1.0)
     min_understanding: float = Field(0.9, ge=0.0, le=1.0)
+    rules: list[Literal[CANDIDATE_RULES]] = Field(list(CANDIDATE_RULES), min_length=1)  # the evidence rules val chooses from
     threads: int = Field(1, ge=1)
     out: Path = SHIPPED_CONFIDENCE
 
@@ -217,7 +219,7 @@ def calibrate(cfg: ConfidenceConfig, g, progress: bool = True) -> dict[str, Any]
     from mapnav.grounding import UNKNOWN
 
     rows = [r for d in cfg.val_data for r in collect(g, d, progress)]
-    cal, figures, rules = choose_calibration(rows, cfg.bound, cfg.min_understanding)
+    cal, figures, rules = choose_calibration(rows, cfg.bound, cfg.min_understanding, cfg.rules)
     # the instruction peak alone against the image model's own threshold, on the same samples
     peak_only = ConfidenceCalibration(refuse_threshold=float(g.refuse_threshold))
     before = val_figures(peak_only, [(p, peak, UNKNOWN) for p, peak, _, _ in rows])
@@ -250,5 +252,5 @@ def load_calibration(path: Path, provenance: dict[str, str]) -> ConfidenceCalibr
     return ConfidenceCalibration.model_validate(doc["calibration"])
 
 
-__all__ = ["CONFIDENCE_FORMAT", "ConfidenceCalibration", "ConfidenceConfig", "EVIDENCE_RULES", "SHIPPED_CONFIDENCE", "calibrate",
+__all__ = ["CONFIDENCE_FORMAT", "ConfidenceCalibration", "ConfidenceConfig", "CANDIDATE_RULES", "EVIDENCE_RULES", "SHIPPED_CONFIDENCE", "calibrate",
            "choose_calibration", "relation_key", "evidence", "fit_calibration", "reads_absent", "load_calibration", "referent_presence", "val_figures"]

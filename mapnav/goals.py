@@ -483,7 +483,7 @@ class RefusalPolicy:
     """Accept when the best candidate scores >= threshold; otherwise look around once, then (if
     `closer_look_ratio` > 0 and the best is at least that fraction of the threshold) take a closer look
     at it once, then explore up to `explorations` times (drive `explore_m` towards the view that
-    matched best, and look around there), then refuse. These are also the refusal settings of `NavConfig`.
+    matched best, and look around there; not when no view matched at all), then refuse. These are also the refusal settings of `NavConfig`.
 
     threshold: None in a config means the grounder's own (`Grounder.refuse_threshold`); the navigator
     decides with a policy whose threshold is resolved.
@@ -499,8 +499,10 @@ class RefusalPolicy:
     Why explore: outdoors a named object can stand 15-25 m off, a dozen pixels in the view that shows
     it; too few for a confident match, or for a heatmap peak to say where it is, but that view is still
     the one that matched best. Driving that way and looking again makes the object big enough to ground.
-    Off by default (explorations 0): with the shipped model the many views on the way also give false
-    matches a chance to clear the threshold (dev / dev-b: 2 of 9 goals accepted after exploring were right).
+    Twice by default. The many views on the way also give false matches a chance to clear the threshold,
+    so most goals accepted after exploring are wrong (dev / dev-b: 1 of 8 right). With the text side's
+    absent reading refusing the nouns no world has before any view counts, exploring no longer costs
+    refusals (dev / dev-b: 11 of 12 refused, with or without), and it stops 8 false refusals there.
     """
 
     threshold: float | None = None
@@ -508,7 +510,7 @@ class RefusalPolicy:
     closer_look_ratio: float = 0.5
     closer_look_m: float = 1.5
     look_around_first: bool = True
-    explorations: int = 0
+    explorations: int = 2
     explore_m: float = 8.0
 
     def __post_init__(self) -> None:
@@ -542,7 +544,7 @@ class RefusalPolicy:
         if (not looked_closer and best_score is not None and self.closer_look_ratio > 0
                 and score >= self.closer_look_ratio * self.threshold):
             return Decision(LOOK_CLOSER, score)
-        if looked_around and may_explore and explored < self.explorations:
+        if looked_around and may_explore and best_score is not None and explored < self.explorations:
             return Decision(EXPLORE, score)
         where = f"after looking around ({self.look_around_views} views)" if looked_around else "in view"
         if looked_closer:

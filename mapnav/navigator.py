@@ -5,7 +5,7 @@ fails, and returns an `EpisodeResult`. An episode is a short sequence:
 1. decide (mapnav.nav.decision): ground the first view; when the best candidate scores below the
    refusal threshold, look around in place (fusing each view); if the best is still below, but at
    least `closer_look_ratio` of the threshold, drive towards it and ground again (a closer look);
-   still below, explore if `explorations` > 0 (off by default): drive `explore_m` towards the view
+   still below, explore up to `explorations` times (2 by default): drive `explore_m` towards the view
    that matched best and look around again, while half the episode's time is left; refuse only if no
    view clears the threshold;
 2. pursue the candidates best first: plan to one and drive (mapnav.nav.drive); when it cannot be

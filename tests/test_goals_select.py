@@ -81,7 +81,8 @@ def test_goals_from_a_real_projected_heatmap():
 
 
 def test_refusal_policy_sequence():
-    p = RefusalPolicy(threshold=0.4, look_around_views=6, closer_look_ratio=0.0, look_around_first=False)
+    p = RefusalPolicy(threshold=0.4, look_around_views=6, closer_look_ratio=0.0, look_around_first=False,
+                      explorations=0)
     assert p.decide(0.7, looked_around=False).action == ACCEPT
     d = p.decide(0.2, looked_around=False)
     assert d.action == LOOK_AROUND and d.refusal is None
@@ -95,7 +96,7 @@ def test_refusal_policy_sequence():
 
 
 def test_refusal_policy_closer_look_comes_after_looking_around():
-    p = RefusalPolicy(threshold=0.4, look_around_views=6, closer_look_ratio=0.5)
+    p = RefusalPolicy(threshold=0.4, look_around_views=6, closer_look_ratio=0.5, explorations=0)
     assert p.decide(0.25, looked_around=False).action == LOOK_AROUND
     assert p.decide(0.25, looked_around=True).action == LOOK_CLOSER  # 0.25 >= 0.5 * 0.4
     assert p.decide(0.15, looked_around=True).action == REFUSE  # too weak to be worth the drive
@@ -103,13 +104,13 @@ def test_refusal_policy_closer_look_comes_after_looking_around():
     d = p.decide(0.25, looked_around=True, looked_closer=True)
     assert d.action == REFUSE and "closer look" in d.refusal.reason
     assert p.decide(0.45, looked_around=True, looked_closer=True).action == ACCEPT
-    assert RefusalPolicy(0.4, 6, closer_look_ratio=0.0).decide(0.25, looked_around=True).action == REFUSE  # 0: off
+    assert RefusalPolicy(0.4, 6, closer_look_ratio=0.0, explorations=0).decide(0.25, looked_around=True).action == REFUSE  # 0: off
     with pytest.raises(MapnavError):
         RefusalPolicy(0.4, 6, closer_look_ratio=1.5)
 
 
 def test_refusal_policy_look_around_first():
-    p = RefusalPolicy(threshold=0.4, look_around_views=6)  # the default: look around first
+    p = RefusalPolicy(threshold=0.4, look_around_views=6, explorations=0)  # the default: look around first
     assert p.decide(0.9, looked_around=False).action == LOOK_AROUND  # confident, but the map sees one way
     assert p.decide(0.9, looked_around=True).action == ACCEPT
     assert p.decide(0.1, looked_around=True).action == REFUSE
@@ -159,7 +160,12 @@ def test_refusal_policy_explores_before_refusing():
     assert d.action == REFUSE and "and exploring twice" in d.refusal.reason
     assert p.decide(0.1, looked_around=True, may_explore=False).action == REFUSE  # no time left for it
     assert p.decide(0.5, looked_around=True, explored=1).action == ACCEPT
-    assert RefusalPolicy(0.4, 6).decide(0.1, looked_around=True).action == REFUSE  # the default: off
+    assert RefusalPolicy(0.4, 6, explorations=0).decide(0.1, looked_around=True).action == REFUSE  # off
+    assert RefusalPolicy(0.4, 6).decide(0.1, looked_around=True).action == EXPLORE  # the default: twice
+    # no view matched at all (the grounder left no evidence, as for words naming nothing a world has):
+    # there is no best view to drive towards, so it refuses after looking around
+    d = p.decide(None, looked_around=True)
+    assert d.action == REFUSE and d.refusal.reason == "nothing matches the instruction after looking around (6 views)"
     for bad in ({"explorations": -1}, {"explore_m": 0.0}):
         with pytest.raises(MapnavError):
             RefusalPolicy(0.4, 6, **bad)

@@ -46,20 +46,36 @@ def test_goto_between_the_sweepers_reaches_the_region():
 
 
 def test_absent_target_looks_around_then_refuses():
+    """Nothing matches in any view: there is no best view to explore towards, so it refuses after the
+    look around (the default explores only towards a match)."""
     world = load_world("sweepers")
+    assert NavConfig().refusal.explorations > 0
     result, _ = _run(world, "go to the grand piano")
     assert result.outcome == REFUSED
     assert result.looked_around and result.explored == 0
     assert result.confidence < DEFAULT_REFUSE_THRESHOLD
-    assert "below the threshold" in result.reason or "nothing" in result.reason
+    assert result.reason == "nothing matches the instruction after looking around (6 views)"
     # It turned in place only: rotation, no travel.
     assert result.path_length < 0.1
 
 
-def test_absent_target_is_explored_for_before_refusing_when_asked():
+class _Faint(Grounder):
+    """Test grounder: the oracle's heatmap at 0.15 of its height, a match too faint to accept or to take
+    a closer look at (as a far object seen by a few pixels)."""
+
+    name = "oracle-faint"
+
+    def __init__(self, oracle) -> None:
+        self.oracle = oracle
+
+    def predict(self, view, instruction):
+        return Heatmap(self.oracle.predict(view, instruction).values * 0.15)
+
+
+def test_a_faint_match_is_explored_for_before_refusing():
     world = load_world("sweepers")
     config = NavConfig(max_time_s=60.0, refusal=RefusalPolicy(explorations=2))
-    result, _ = _run(world, "go to the grand piano", config=config)
+    result, _ = _run(world, "go to the sweeper", grounder_factory=_Faint, config=config)
     assert result.outcome == REFUSED and result.collisions == 0
     # two allowed; the second would start with under half the 60 s left
     assert result.looked_around and result.explored == 1
@@ -160,9 +176,9 @@ def test_a_far_unsure_match_is_looked_at_closer_before_refusing():
     region = evaluate(parse(instruction), world, start)
     assert region.contains(*result.trajectory[-1][1:3])
     assert any("closer look" in e for e in result.events)
-    # Off, the same grounder is refused where it stands.
+    # Off (and exploring off), the same grounder is refused where it stands.
     refused, _ = _run(world, instruction, grounder_factory=_UnsureFromAfar,
-                      config=NavConfig(max_time_s=60.0, refusal=RefusalPolicy(closer_look_ratio=0.0)))
+                      config=NavConfig(max_time_s=60.0, refusal=RefusalPolicy(closer_look_ratio=0.0, explorations=0)))
     assert refused.outcome == REFUSED and not refused.looked_closer and refused.path_length < 0.1
 
 

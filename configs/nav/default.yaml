@@ -86,5 +86,5 @@ refusal:                  # when to look around, look closer, or refuse (mapnav.
   closer_look_ratio: 0.5  # below the threshold but at least this x it: drive closer and ground again (0: never)
   closer_look_m: 1.5      # the closer look drives until a view clears the threshold or the goal is this near
   look_around_first: true # look around before choosing even from a confident first view (not for along)
-  explorations: 0         # still below: drive towards the view that matched best and look around there, this
+  explorations: 2         # still below: drive towards the view that matched best and look around there, this
   explore_m: 8.0          # often, this far each time (while half the episode's time is left); 0: refuse instead

@@ -25,7 +25,7 @@ from __future__ import annotations
 import time
 from collections import defaultdict
 from pathlib import Path
-from typing import Any, Callable, Iterable, Literal
+from typing import Any, Callable, Iterable, Literal, get_args
 
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
@@ -34,8 +34,9 @@ CONFIDENCE_FORMAT = "mapnav-confidence"
 SHIPPED_CONFIDENCE = Path(__file__).parent / "weights" / "robomap-confidence.json"
 MIN_RELATION_SAMPLES = 10  # present val samples a relation needs for a scale of its own
 EvidenceRule = Literal["larger", "referents"]
-EVIDENCE_RULES: tuple[str, ...] = ("larger", "referents")
-CANDIDATE_RULES: tuple[str, ...] = ("larger", "larger+absent", "referents", "referents+absent")  # what val chooses from
+EVIDENCE_RULES: tuple[str, ...] = get_args(EvidenceRule)
+# what val chooses from: each rule with and without the absent reading refusing ("larger+absent")
+CANDIDATE_RULES: tuple[str, ...] = tuple(f"{r}{a}" for r in EVIDENCE_RULES for a in ("", "+absent"))
 
 
 def referent_presence(spec, object_peak: Callable[[str], float]) -> float | None:
@@ -145,11 +146,11 @@ def choose_calibration(samples: Iterable[tuple[bool, float, float | None, Any]],
     rows = list(samples)
     fits = {}
     for name in rules:
-        rule, _, absent = name.partition("+")
-        probe = ConfidenceCalibration(refuse_threshold=0.5, min_understanding=min_understanding,
-                                      evidence_rule=rule, absent_refuses=bool(absent))
+        evidence_rule, _, absent = name.partition("+")
+        rule = {"evidence_rule": evidence_rule, "absent_refuses": bool(absent)}
+        probe = ConfidenceCalibration(refuse_threshold=0.5, min_understanding=min_understanding, **rule)
         fits[name] = fit_calibration([(p, probe.evidence(peak, pres, u), u) for p, peak, pres, u in rows], bound,
-                                     min_understanding, evidence_rule=rule, absent_refuses=bool(absent))
+                                     min_understanding, **rule)
     best = max(fits, key=lambda k: (fits[k][1]["refusal_accuracy"], -fits[k][1]["false_refusal"]))
     cal, figures = fits[best]
     return cal, figures, {k: {"refusal_accuracy": round(f["refusal_accuracy"], 4), "false_refusal": round(f["false_refusal"], 4),

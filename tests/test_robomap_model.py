@@ -9,7 +9,7 @@ import torch
 from mapnav.errors import MapnavError
 from mapnav.robomap.backbone import BackboneConfig
 from mapnav.robomap.decoder import DecoderConfig
-from mapnav.robomap.losses import get_loss
+from mapnav.robomap.losses import get_loss, presence_loss
 from mapnav.robomap.model import ModelConfig, build_model, load_model, save_model
 
 TINY = ModelConfig(backbone=BackboneConfig(stem_channels=16, channels=32, blocks=1, fusion="film_attention"),
@@ -54,6 +54,20 @@ def test_softmax_ce_handles_absent_targets_with_bce():
     loss = get_loss("softmax_ce")(logits, target)
     assert torch.isfinite(loss)
     assert float(loss) == pytest.approx(float(get_loss("bce")(logits, target)), rel=1e-5)
+
+
+def test_presence_loss_judges_the_peak_alone():
+    """One bright pixel: nearly free under the per-pixel BCE of an absent target, not under the presence
+    term; a present target with a bright peak costs little under it, one with no peak a lot."""
+    logits = torch.full((2, 1, 224, 224), -8.0)
+    logits[:, 0, 100, 100] = 6.0
+    target = torch.zeros(2, 1, 224, 224)
+    target[1, 0, 90:110, 90:110] = 1.0
+    absent, present = presence_loss(logits[:1], target[:1]), presence_loss(logits[1:], target[1:])
+    assert float(get_loss("bce")(logits[:1], target[:1])) < 0.001
+    assert float(absent) == pytest.approx(6.0, abs=0.01)  # -log(1 - sigmoid(6))
+    assert float(present) == pytest.approx(0.0025, abs=0.001)  # -log(sigmoid(6))
+    assert float(presence_loss(torch.full((1, 1, 224, 224), -8.0), target[1:])) == pytest.approx(8.0, abs=0.01)
 
 
 def test_checkpoint_round_trip_fp16_and_fp32(tmp_path):

@@ -62,7 +62,7 @@ def test_shipped_recipe_is_the_one_the_shipped_model_was_trained_with():
     recipe = cfg.model_dump(mode="json")
     for key in ("data", "model", "decoder", "fusion", "loss", "steps", "batch_size", "lr", "warmup_steps",
                 "min_lr_ratio", "weight_decay", "augment_strength", "relation_balance", "rephrase",
-                "rephrase_per_spec", "seed"):
+                "rephrase_per_spec", "presence_weight", "seed"):
         default = TrainConfig.model_fields[key].default
         assert recipe[key] == shipped.get(key, default), key
 
@@ -122,6 +122,17 @@ def test_resume_continues_exactly_and_grounders_load_the_result(tmp_path, data_d
         g.predict(rgb, "   ")
     with pytest.raises(MapnavError, match="uint8"):
         g.predict(rgb.astype(np.float32), "the red cube")
+
+
+def test_presence_weight_adds_the_peak_term_to_the_loss(tmp_path, data_dir, encoder):
+    """The same first step (same seed, batch and weights) with and without the presence term: its loss
+    is larger by the term, which is positive (no initial peak is exactly 0 or 1)."""
+    first = {}
+    for w in (0.0, 1.0):
+        train(_cfg(data_dir, tmp_path / f"w{w}", steps=1, presence_weight=w, loss="softmax_ce"), progress=False,
+              text_encoder=encoder)
+        first[w] = json.loads((tmp_path / f"w{w}" / "metrics.jsonl").read_text().splitlines()[0])["loss"]
+    assert first[1.0] > first[0.0] + 0.05
 
 
 def test_resume_without_checkpoint_and_missing_weights(tmp_path, data_dir, encoder):

@@ -7,6 +7,9 @@
   only (which pushes every pixel, hence the peak, towards 0 = refuse). The BCE term (weight `bce_weight`)
   is kept for every sample so sigmoid(logits) stays a calibrated confidence; softmax CE alone is shift
   invariant and says nothing about the peak's absolute value.
+- `presence_loss` (added to either with `presence_weight`): BCE of each sample's peak logit against
+  whether its target has any mass. The refusal decides on the peak, and the per-pixel BCE barely sees
+  it: one bright pixel of an absent target costs 1 / 50,176 of that mean.
 """
 
 from __future__ import annotations
@@ -36,6 +39,13 @@ def softmax_ce_loss(logits: torch.Tensor, target: torch.Tensor, bce_weight: floa
         ce = -(dist * F.log_softmax(flat_logits[present], dim=1)).sum(dim=1)
         loss = loss + torch.zeros_like(loss).masked_scatter(present, ce)
     return loss.mean()
+
+
+def presence_loss(logits: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
+    b = logits.shape[0]
+    peak = logits.float().reshape(b, -1).amax(dim=1)  # [B]
+    present = (target.float().reshape(b, -1).amax(dim=1) > 1e-6).float()
+    return F.binary_cross_entropy_with_logits(peak, present)
 
 
 LOSSES: dict[str, Callable[[torch.Tensor, torch.Tensor], torch.Tensor]] = {

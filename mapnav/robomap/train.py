@@ -33,6 +33,7 @@ class TrainConfig(BaseModel):
     decoder: str | None = None  # override the model's decoder (ablation)
     fusion: Literal["film", "attention", "film_attention"] | None = None
     loss: Literal["bce", "softmax_ce"] = "bce"
+    presence_weight: float = Field(0.0, ge=0.0)  # + this x losses.presence_loss (the peak against present / absent)
     steps: int = 2000
     batch_size: int = 16
     lr: float = 2e-3
@@ -315,7 +316,7 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True, until: 
     """
     from mapnav.fileio import ensure_dir
     from mapnav.robomap.dataset import GroundingDataset, photometric_augment
-    from mapnav.robomap.losses import get_loss
+    from mapnav.robomap.losses import get_loss, presence_loss
     from mapnav.robomap.model import load_model, save_model
     from mapnav.robomap.text import TextEncoder
 
@@ -387,7 +388,10 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True, until: 
                 text_ids = reworded_ids(text_ids, variants, cfg.rephrase, cfg.seed, step)
             with torch.autocast("cuda", dtype=torch.bfloat16, enabled=device == "cuda"):
                 logits = model(images, text_emb[text_ids].to(device))
-            loss = loss_fn(logits, batch["target"].to(device))
+            target = batch["target"].to(device)
+            loss = loss_fn(logits, target)
+            if cfg.presence_weight > 0:
+                loss = loss + cfg.presence_weight * presence_loss(logits, target)
             opt.zero_grad(set_to_none=True)
             loss.backward()
             opt.step()

@@ -10,7 +10,7 @@ from mapnav.errors import MapnavError
 from mapnav.robomap.backbone import BackboneConfig
 from mapnav.robomap.decoder import DecoderConfig
 from mapnav.robomap.losses import get_loss, presence_loss
-from mapnav.robomap.model import ModelConfig, build_model, load_model, save_model
+from mapnav.robomap.model import ModelConfig, build_model, fold_batch_norms, load_model, save_model
 
 TINY = ModelConfig(backbone=BackboneConfig(stem_channels=16, channels=32, blocks=1, fusion="film_attention"),
                    decoder=DecoderConfig(bottleneck=16, cap_hidden=16))
@@ -68,6 +68,22 @@ def test_presence_loss_judges_the_peak_alone():
     assert float(absent) == pytest.approx(6.0, abs=0.01)  # -log(1 - sigmoid(6))
     assert float(present) == pytest.approx(0.0025, abs=0.001)  # -log(sigmoid(6))
     assert float(presence_loss(torch.full((1, 1, 224, 224), -8.0), target[1:])) == pytest.approx(8.0, abs=0.01)
+
+
+def test_folding_the_batch_norms_keeps_the_heatmaps():
+    torch.manual_seed(0)
+    model = build_model(TINY).eval()
+    for m in model.modules():  # batch statistics and affines away from the identity, as after training
+        if isinstance(m, torch.nn.BatchNorm2d):
+            m.running_mean.uniform_(-0.5, 0.5), m.running_var.uniform_(0.5, 2.0)
+            m.weight.data.uniform_(0.5, 1.5), m.bias.data.uniform_(-0.2, 0.2)
+    img, text, _ = _batch()
+    with torch.no_grad():
+        ref = model.heatmap(model(img, text))
+        folded = fold_batch_norms(model)
+        out = folded.heatmap(folded(img, text))
+    assert not any(isinstance(m, torch.nn.BatchNorm2d) for m in folded.modules())
+    assert torch.allclose(out, ref, atol=1e-5)
 
 
 def test_checkpoint_round_trip_fp16_and_fp32(tmp_path):

@@ -80,7 +80,7 @@ class RobomapGrounder(Grounder):
         with these image weights and text side)."""
         import torch
 
-        from mapnav.robomap.model import load_model
+        from mapnav.robomap.model import fold_batch_norms, load_model
         from mapnav.robomap.text import TextEncoder
         from mapnav.robomap.understanding import TextUnderstanding, WordPieces, conditioning_for
 
@@ -91,9 +91,11 @@ class RobomapGrounder(Grounder):
         torch.set_num_threads(threads)
         self.weights = weights
         self.model, self.checkpoint = load_model(weights)
-        # Inference in channels_last, the layout oneDNN's convolutions run fastest in (1 thread: a batch of
-        # 2 in 30.4 against 32.8 ms, of 3 in 45.1 against 50.0 ms; logits within 7e-6 of NCHW's)
-        self.model = self.model.to(memory_format=torch.channels_last)
+        # Inference with the batch norms folded into their convolutions (a forward 11.4 against 12.2 ms,
+        # 2 threads, heatmaps within 5e-7), in channels_last, the layout oneDNN's convolutions run fastest
+        # in (1 thread: a batch of 2 in 30.4 against 32.8 ms, of 3 in 45.1 against 50.0 ms; logits within
+        # 7e-6 of NCHW's)
+        self.model = fold_batch_norms(self.model).to(memory_format=torch.channels_last)
         self.text = text_encoder or TextEncoder()
         self._emb: dict[str, "torch.Tensor"] = {}
         self.understanding = TextUnderstanding(text_side, words=WordPieces(self.text.model_dir))  # same MiniLM files

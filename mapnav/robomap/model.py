@@ -243,6 +243,26 @@ def load_model(weights: Path, map_location: str = "cpu") -> tuple[RoboMapModel, 
     return model.to(map_location).eval(), doc
 
 
+def fold_batch_norms(model: nn.Module) -> nn.Module:
+    """Fold every eval-mode BatchNorm2d into the Conv2d before it, in place, for inference: in a
+    Sequential (conv, bn, ...) and in a block's (convN, bnN) pair. The outputs stay the same to float
+    rounding and the forward skips one pass over each feature map. Not for training: the folded model
+    has no batch statistics left to update."""
+    from torch.nn.utils.fusion import fuse_conv_bn_eval
+
+    for module in list(model.modules()):
+        if isinstance(module, nn.Sequential):
+            for i in range(len(module) - 1):
+                if isinstance(module[i], nn.Conv2d) and isinstance(module[i + 1], nn.BatchNorm2d):
+                    module[i], module[i + 1] = fuse_conv_bn_eval(module[i].eval(), module[i + 1].eval()), nn.Identity()
+        for name, child in list(module.named_children()):
+            bn = getattr(module, name.replace("conv", "bn"), None) if name.startswith("conv") else None
+            if isinstance(child, nn.Conv2d) and isinstance(bn, nn.BatchNorm2d):
+                setattr(module, name, fuse_conv_bn_eval(child.eval(), bn.eval()))
+                setattr(module, name.replace("conv", "bn"), nn.Identity())
+    return model
+
+
 if __name__ == "__main__":  # python -m mapnav.robomap.model pin FILE.safetensors
     import sys
 

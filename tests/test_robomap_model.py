@@ -58,7 +58,7 @@ def test_softmax_ce_handles_absent_targets_with_bce():
 
 def test_presence_loss_judges_the_peak_alone():
     """One bright pixel: nearly free under the per-pixel BCE of an absent target, not under the presence
-    term; a present target with a bright peak costs little under it, one with no peak a lot."""
+    term; a present target costs little when the bright pixel is in its region, a lot when it is not."""
     logits = torch.full((2, 1, 224, 224), -8.0)
     logits[:, 0, 100, 100] = 6.0
     target = torch.zeros(2, 1, 224, 224)
@@ -67,7 +67,11 @@ def test_presence_loss_judges_the_peak_alone():
     assert float(get_loss("bce")(logits[:1], target[:1])) < 0.001
     assert float(absent) == pytest.approx(6.0, abs=0.01)  # -log(1 - sigmoid(6))
     assert float(present) == pytest.approx(0.0025, abs=0.001)  # -log(sigmoid(6))
-    assert float(presence_loss(torch.full((1, 1, 224, 224), -8.0), target[1:])) == pytest.approx(8.0, abs=0.01)
+    elsewhere = torch.zeros(1, 1, 224, 224)
+    elsewhere[0, 0, 150:170, 150:170] = 1.0  # the bright pixel lies outside this region
+    assert float(presence_loss(logits[1:], elsewhere)) == pytest.approx(8.0, abs=0.01)  # -log(sigmoid(-8))
+    both = presence_loss(logits, target)  # the batch mean
+    assert float(both) == pytest.approx((float(absent) + float(present)) / 2, rel=1e-5)
 
 
 def test_folding_the_batch_norms_keeps_the_heatmaps():

@@ -7,9 +7,11 @@
   only (which pushes every pixel, hence the peak, towards 0 = refuse). The BCE term (weight `bce_weight`)
   is kept for every sample so sigmoid(logits) stays a calibrated confidence; softmax CE alone is shift
   invariant and says nothing about the peak's absolute value.
-- `presence_loss` (added to either with `presence_weight`): BCE of each sample's peak logit against
-  whether its target has any mass. The refusal decides on the peak, and the per-pixel BCE barely sees
-  it: one bright pixel of an absent target costs 1 / 50,176 of that mean.
+- `presence_loss` (added to either with `presence_weight`): multiple-instance BCE on the peak, which the
+  refusal decides on and the per-pixel BCE barely sees (one bright pixel of an absent target costs
+  1 / 50,176 of that mean). An absent target's peak anywhere is pushed down; a present target's peak
+  within its region is pushed up. Not its global peak: raising that rewards a peak in the wrong place
+  (on val, peak-in-region fell from 0.61 to 0.30 that way, while refusal rose from 0.71 to 0.98).
 """
 
 from __future__ import annotations
@@ -43,9 +45,12 @@ def softmax_ce_loss(logits: torch.Tensor, target: torch.Tensor, bce_weight: floa
 
 def presence_loss(logits: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
     b = logits.shape[0]
-    peak = logits.float().reshape(b, -1).amax(dim=1)  # [B]
-    present = (target.float().reshape(b, -1).amax(dim=1) > 1e-6).float()
-    return F.binary_cross_entropy_with_logits(peak, present)
+    flat_logits = logits.float().reshape(b, -1)
+    region = target.float().reshape(b, -1) > 1e-6  # [B, H*W]
+    present = region.any(dim=1)  # [B]
+    # the peak within the region for a present target, anywhere for an absent one
+    peak = torch.where(region | ~present[:, None], flat_logits, torch.finfo(flat_logits.dtype).min).amax(dim=1)
+    return F.binary_cross_entropy_with_logits(peak, present.float())
 
 
 LOSSES: dict[str, Callable[[torch.Tensor, torch.Tensor], torch.Tensor]] = {

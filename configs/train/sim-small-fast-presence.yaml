@@ -4,6 +4,8 @@
 #   mapnav datagen data/grounding-v2 --worlds 20 --views 10 --heldout   # val split (held-out seeds, VAL phrasings)
 #   mapnav train configs/train/sim-small-fast-presence.yaml
 # 6,000 steps: sim-small-fast scored the same on val at 6,000 and 10,000 (0.614 / 0.613, the model card).
+# Not shipped: at weight 1.0 val refusal is 0.989 / false refusals 0.047 (the plain fast model 0.842 / 0.033)
+# but peak-in-region 0.383 as worded (plain 0.614); see the model card's presence-term section.
 data: data/grounding-v2
 model: sim-small-fast
 loss: softmax_ce

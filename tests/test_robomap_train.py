@@ -62,7 +62,7 @@ def test_shipped_recipe_is_the_one_the_shipped_model_was_trained_with():
     recipe = cfg.model_dump(mode="json")
     for key in ("data", "model", "decoder", "fusion", "loss", "steps", "batch_size", "lr", "warmup_steps",
                 "min_lr_ratio", "weight_decay", "augment_strength", "relation_balance", "rephrase",
-                "rephrase_per_spec", "presence_weight", "seed"):
+                "rephrase_per_spec", "presence_weight", "presence_from", "seed"):
         default = TrainConfig.model_fields[key].default
         assert recipe[key] == shipped.get(key, default), key
 
@@ -133,6 +133,17 @@ def test_presence_weight_adds_the_peak_term_to_the_loss(tmp_path, data_dir, enco
               text_encoder=encoder)
         first[w] = json.loads((tmp_path / f"w{w}" / "metrics.jsonl").read_text().splitlines()[0])["loss"]
     assert first[1.0] > first[0.0] + 0.05
+
+
+def test_presence_from_switches_the_term_on_at_that_step(tmp_path, data_dir, encoder):
+    """Before `presence_from` the run is the plain one, step for step; from it on the term is added."""
+    losses = {}
+    for name, kw in (("plain", {}), ("late", {"presence_weight": 1.0, "presence_from": 1})):
+        train(_cfg(data_dir, tmp_path / name, steps=2, loss="softmax_ce", **kw), progress=False, text_encoder=encoder)
+        rows = (tmp_path / name / "metrics.jsonl").read_text().splitlines()
+        losses[name] = [json.loads(r)["loss"] for r in rows]
+    assert losses["late"][0] == pytest.approx(losses["plain"][0], abs=1e-6)
+    assert losses["late"][1] > losses["plain"][1] + 0.05
 
 
 def test_resume_without_checkpoint_and_missing_weights(tmp_path, data_dir, encoder):

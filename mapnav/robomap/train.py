@@ -34,6 +34,7 @@ class TrainConfig(BaseModel):
     fusion: Literal["film", "attention", "film_attention"] | None = None
     loss: Literal["bce", "softmax_ce"] = "bce"
     presence_weight: float = Field(0.0, ge=0.0)  # + this x losses.presence_loss (the peak against present / absent)
+    presence_from: int = Field(0, ge=0)  # the step it starts: localisation first, then the peak's level
     steps: int = 2000
     batch_size: int = 16
     lr: float = 2e-3
@@ -390,7 +391,7 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True, until: 
                 logits = model(images, text_emb[text_ids].to(device))
             target = batch["target"].to(device)
             loss = loss_fn(logits, target)
-            if cfg.presence_weight > 0:
+            if cfg.presence_weight > 0 and step >= cfg.presence_from:
                 loss = loss + cfg.presence_weight * presence_loss(logits, target)
             opt.zero_grad(set_to_none=True)
             loss.backward()

@@ -90,6 +90,38 @@ def test_folding_the_batch_norms_keeps_the_heatmaps():
     assert torch.allclose(out, ref, atol=1e-5)
 
 
+def test_the_presence_head_sets_the_peak_and_leaves_the_heatmap_path_alone(tmp_path):
+    from dataclasses import replace
+
+    torch.manual_seed(0)
+    plain = build_model(TINY)
+    torch.manual_seed(0)
+    headed = build_model(replace(TINY, presence_head=True))
+    shared = plain.state_dict()
+    assert all(torch.equal(v, headed.state_dict()[k]) for k, v in shared.items())  # the same draw, plus the head
+    assert {k for k in headed.state_dict() if k not in shared} == {k for k in headed.state_dict() if k.startswith("presence.")}
+    img, text, target = _batch()
+    headed.eval()
+    with torch.no_grad():
+        raw, presence = headed.logits_and_presence(img, text)
+        shifted = headed(img, text)
+    # the peak's height is the head's presence, where the peak stands is the decoder's
+    assert torch.allclose(headed.heatmap(shifted).flatten(1).amax(1), torch.sigmoid(presence), atol=1e-6)
+    assert torch.equal(shifted.flatten(1).argmax(1), raw.flatten(1).argmax(1))
+    # the head's loss reaches the head only
+    headed.train()
+    raw, presence = headed.logits_and_presence(img, text)
+    torch.nn.functional.binary_cross_entropy_with_logits(presence, torch.tensor([1.0, 0.0, 1.0, 0.0])).backward()
+    grads = {k: p.grad for k, p in headed.named_parameters()}
+    assert all(g is None for k, g in grads.items() if not k.startswith("presence."))
+    assert all(g is not None and float(g.abs().sum()) > 0 for k, g in grads.items() if k.startswith("presence."))
+    save_model(headed.eval(), tmp_path / "h.safetensors", half=False)
+    loaded, doc = load_model(tmp_path / "h.safetensors")
+    assert doc["model"]["presence_head"] is True and loaded.presence is not None
+    with torch.no_grad():
+        assert torch.allclose(loaded(img, text), headed(img, text), atol=1e-6)
+
+
 def test_checkpoint_round_trip_fp16_and_fp32(tmp_path):
     model = build_model(TINY).eval()
     img, text, _ = _batch()

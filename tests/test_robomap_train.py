@@ -146,6 +146,22 @@ def test_presence_from_switches_the_term_on_at_that_step(tmp_path, data_dir, enc
     assert losses["late"][1] > losses["plain"][1] + 0.05
 
 
+def test_a_presence_head_adds_its_term_and_nothing_else(tmp_path, data_dir, encoder, monkeypatch):
+    """The same first step (seed, batch, initial weights) with and without the head: the loss grows by
+    the head's BCE, about log 2 at the start."""
+    from dataclasses import replace
+
+    from mapnav.robomap import model as model_module
+
+    monkeypatch.setitem(model_module.MODEL_CONFIGS, "sim-small-head",
+                        replace(model_module.MODEL_CONFIGS["sim-small"], presence_head=True))
+    first = {}
+    for name in ("sim-small", "sim-small-head"):
+        train(_cfg(data_dir, tmp_path / name, steps=1, model=name), progress=False, text_encoder=encoder)
+        first[name] = json.loads((tmp_path / name / "metrics.jsonl").read_text().splitlines()[0])["loss"]
+    assert 0.3 < first["sim-small-head"] - first["sim-small"] < 1.5
+
+
 def test_resume_without_checkpoint_and_missing_weights(tmp_path, data_dir, encoder):
     with pytest.raises(MapnavError, match="nothing to resume"):
         train(_cfg(data_dir, tmp_path / "c"), resume=True, progress=False, text_encoder=encoder)

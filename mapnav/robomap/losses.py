@@ -7,7 +7,7 @@
   only (which pushes every pixel, hence the peak, towards 0 = refuse). The BCE term (weight `bce_weight`)
   is kept for every sample so sigmoid(logits) stays a calibrated confidence; softmax CE alone is shift
   invariant and says nothing about the peak's absolute value.
-- `presence_loss` (added to either with `presence_weight`): multiple-instance BCE on the peak, which the
+- `presence_loss` (added to either with `presence_weight`, from step `presence_from` on): multiple-instance BCE on the peak, which the
   refusal decides on and the per-pixel BCE barely sees (one bright pixel of an absent target costs
   1 / 50,176 of that mean). An absent target's peak anywhere is pushed down; a present target's peak
   within its region is pushed up. Not its global peak: raising that rewards a peak in the wrong place

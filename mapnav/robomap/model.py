@@ -1,9 +1,17 @@
-"""RoboMapModel = backbone (image + text -> F_low [B, C, 16, 16]) + heatmap decoder (-> logits [B, 1, 224, 224]).
+"""RoboMapModel = backbone (image + text -> F_low [B, C, 16, 16]) + heatmap decoder (-> logits [B, 1, 224, 224]),
+and optionally a presence head (`ModelConfig.presence_head`).
 
 Composed from built parts (segment-anything style); named size variants live in `MODEL_CONFIGS`.
 Heatmap = sigmoid(logits) for every model: BCE trains the logits directly, and the softmax-CE recipe
 keeps a BCE term (see losses.py), so the sigmoid stays a calibrated per-pixel probability and the
 peak value remains a confidence that refusal can threshold.
+
+The presence head decides that peak's height apart from where it stands: trained to push the peak of
+an absent target down, the heatmap itself unlearns where present ones are (on val, peak-in-region fell
+from 0.61 to 0.38-0.44 with `presence_weight`). The head reads the backbone's features and the raw
+peak, detached, so localisation trains exactly as without it; `forward` then shifts the logits so their
+peak's sigmoid is the head's presence probability. Argmax and the heatmap's shape near the peak stay
+the decoder's, and everything downstream that reads the peak as a confidence reads the head.
 
 Checkpoints: `<name>.safetensors` (tensors only, fp16 or fp32) + `<name>.json` beside it (format,
 model config, metadata). Loading checks every tensor name and shape; never pickle.
@@ -42,6 +50,7 @@ PINS_FILE = "pins.json"  # beside the shipped weights: {file name: sha256 hex}
 class ModelConfig:
     backbone: BackboneConfig = field(default_factory=BackboneConfig)
     decoder: DecoderConfig = field(default_factory=DecoderConfig)
+    presence_head: bool = False
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
@@ -49,7 +58,8 @@ class ModelConfig:
     @classmethod
     def from_dict(cls, d: dict[str, Any]) -> "ModelConfig":
         try:
-            return cls(backbone=BackboneConfig(**d.get("backbone", {})), decoder=DecoderConfig(**d.get("decoder", {})))
+            return cls(backbone=BackboneConfig(**d.get("backbone", {})), decoder=DecoderConfig(**d.get("decoder", {})),
+                       presence_head=bool(d.get("presence_head", False)))
         except TypeError as exc:
             raise MapnavError(f"bad model config: {exc}") from exc
 
@@ -63,6 +73,9 @@ MODEL_CONFIGS: dict[str, ModelConfig] = {
     # 96 channels and one attention layer: 8.3 ms a forward against the tokens2 model's 12.8 (a 14.5 ms render),
     # room for the ground stream in the render's time (configs/train/sim-small-fast.yaml; not shipped)
     "sim-small-fast": ModelConfig(backbone=BackboneConfig(fusion="film_attention", text_tokens=24, channels=96)),
+    # the same with a presence head deciding the peak's height (configs/train/sim-small-fast-head.yaml)
+    "sim-small-fast-head": ModelConfig(backbone=BackboneConfig(fusion="film_attention", text_tokens=24, channels=96),
+                                       presence_head=True),
     "effnet-lite0": ModelConfig(backbone=BackboneConfig(trunk="effnet-lite0")),
 }
 DEFAULT_MODEL = "sim-small"
@@ -74,11 +87,26 @@ def model_config(name: str) -> ModelConfig:
     return MODEL_CONFIGS[name]
 
 
+class PresenceHead(nn.Module):
+    """F_low [B, C, 16, 16] + raw logits [B, 1, H, W] -> presence logit [B]: is the target in the image."""
+
+    def __init__(self, channels: int, hidden: int = 128) -> None:
+        super().__init__()
+        self.mlp = nn.Sequential(nn.Linear(2 * channels + 1, hidden), nn.GELU(), nn.Linear(hidden, 1))
+
+    def forward(self, features: torch.Tensor, logits: torch.Tensor) -> torch.Tensor:
+        pooled = torch.cat([features.amax(dim=(2, 3)), features.mean(dim=(2, 3)),
+                            logits.float().amax(dim=(1, 2, 3))[:, None]], dim=1)  # [B, 2C + 1]
+        return self.mlp(pooled)[:, 0]
+
+
 class RoboMapModel(nn.Module):
-    def __init__(self, backbone: nn.Module, decoder: nn.Module, config: ModelConfig | None = None) -> None:
+    def __init__(self, backbone: nn.Module, decoder: nn.Module, config: ModelConfig | None = None,
+                 presence: nn.Module | None = None) -> None:
         super().__init__()
         self.backbone = backbone
         self.decoder = decoder
+        self.presence = presence
         self.config = config
         self.register_buffer("pixel_mean", torch.tensor(IMAGE_MEAN).view(1, 3, 1, 1), persistent=False)
         self.register_buffer("pixel_std", torch.tensor(IMAGE_STD).view(1, 3, 1, 1), persistent=False)
@@ -95,8 +123,20 @@ class RoboMapModel(nn.Module):
 
     def forward(self, images: torch.Tensor, text_emb: torch.Tensor) -> torch.Tensor:
         """images float [B, 3, 224, 224] normalised, text_emb [B, D] (or [B, 1 + T, D], see text_tokens)
-        -> logits [B, 1, 224, 224]."""
-        return self.decoder(self.backbone(images, text_emb))
+        -> logits [B, 1, 224, 224]; with a presence head, shifted so the peak's sigmoid is its presence."""
+        logits, presence = self.logits_and_presence(images, text_emb)
+        if presence is None:
+            return logits
+        return logits - logits.amax(dim=(2, 3), keepdim=True) + presence.to(logits.dtype)[:, None, None, None]
+
+    def logits_and_presence(self, images: torch.Tensor, text_emb: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor | None]:
+        """The decoder's raw logits [B, 1, 224, 224] and the presence head's logit [B] (None without one),
+        which reads detached inputs: its loss never reaches the heatmap's path."""
+        features = self.backbone(images, text_emb)
+        logits = self.decoder(features)
+        if self.presence is None:
+            return logits, None
+        return logits, self.presence(features.detach(), logits.detach())
 
     @staticmethod
     def heatmap(logits: torch.Tensor) -> torch.Tensor:
@@ -106,7 +146,9 @@ class RoboMapModel(nn.Module):
 def build_model(config: ModelConfig | str = DEFAULT_MODEL, pretrained_trunk: bool = True) -> RoboMapModel:
     cfg = model_config(config) if isinstance(config, str) else config
     backbone = SimBackbone(cfg.backbone, pretrained_trunk=pretrained_trunk)
-    return RoboMapModel(backbone, build_decoder(backbone.out_channels, cfg.decoder), cfg)
+    decoder = build_decoder(backbone.out_channels, cfg.decoder)
+    presence = PresenceHead(backbone.out_channels) if cfg.presence_head else None  # built last: the rest
+    return RoboMapModel(backbone, decoder, cfg, presence)  # draws the same initial weights as without it
 
 
 # --- checkpoint I/O ---------------------------------------------------------------------------------------

@@ -388,9 +388,12 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True, until: 
             if cfg.rephrase > 0:
                 text_ids = reworded_ids(text_ids, variants, cfg.rephrase, cfg.seed, step)
             with torch.autocast("cuda", dtype=torch.bfloat16, enabled=device == "cuda"):
-                logits = model(images, text_emb[text_ids].to(device))
+                logits, presence = model.logits_and_presence(images, text_emb[text_ids].to(device))
             target = batch["target"].to(device)
             loss = loss_fn(logits, target)
+            if presence is not None:  # the presence head: is the target anywhere in the image
+                present = (target.flatten(1) > 1e-6).any(dim=1).float()
+                loss = loss + torch.nn.functional.binary_cross_entropy_with_logits(presence.float(), present)
             if cfg.presence_weight > 0 and step >= cfg.presence_from:
                 loss = loss + cfg.presence_weight * presence_loss(logits, target)
             opt.zero_grad(set_to_none=True)

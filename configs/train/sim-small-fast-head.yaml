@@ -1,0 +1,25 @@
+# The fast image model (96 channels, one attention layer) with a presence head deciding its peak's
+# height (mapnav/robomap/model.py): the heatmap trains exactly as sim-small-fast's, the head learns
+# "is the target in the image" from the backbone's features, detached:
+#   mapnav datagen data/grounding-v2 --worlds 300 --views 24            # train split, world seeds 0..299
+#   mapnav datagen data/grounding-v2 --worlds 20 --views 10 --heldout   # val split (held-out seeds, VAL phrasings)
+#   mapnav train configs/train/sim-small-fast-head.yaml
+# 6,000 steps: sim-small-fast scored the same on val at 6,000 and 10,000 (0.614 / 0.613, the model card).
+data: data/grounding-v2
+model: sim-small-fast-head
+loss: softmax_ce
+steps: 6000
+batch_size: 16
+lr: 2.0e-3
+warmup_steps: 300
+min_lr_ratio: 0.02
+weight_decay: 0.1
+augment_strength: 1.0
+relation_balance: 0.7
+seed: 0
+val_every: 1500
+val_samples: 512
+checkpoint_every: 250
+refuse_threshold: 0.5
+out: runs/sim-small-fast-head
+ship: null

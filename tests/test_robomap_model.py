@@ -105,8 +105,10 @@ def test_the_presence_head_sets_the_peak_and_leaves_the_heatmap_path_alone(tmp_p
     with torch.no_grad():
         raw, presence = headed.logits_and_presence(img, text)
         shifted = headed(img, text)
-    # the peak's height is the head's presence, where the peak stands is the decoder's
+    # the peak's height is the head's presence; the heatmap is the decoder's, scaled
     assert torch.allclose(headed.heatmap(shifted).flatten(1).amax(1), torch.sigmoid(presence), atol=1e-6)
+    ratio = headed.heatmap(shifted) / headed.heatmap(raw)
+    assert torch.allclose(ratio, ratio.amax(dim=(2, 3), keepdim=True), rtol=1e-3)
     assert torch.equal(shifted.flatten(1).argmax(1), raw.flatten(1).argmax(1))
     # the head's loss reaches the head only
     headed.train()
@@ -120,6 +122,19 @@ def test_the_presence_head_sets_the_peak_and_leaves_the_heatmap_path_alone(tmp_p
     assert doc["model"]["presence_head"] is True and loaded.presence is not None
     with torch.no_grad():
         assert torch.allclose(loaded(img, text), headed(img, text), atol=1e-6)
+
+
+def test_a_sure_presence_keeps_a_single_peak():
+    """A presence logit of 25 (sigmoid exactly 1 in float32) still leaves one brightest pixel, the
+    decoder's: clipped, and scaled rather than shifted, no plateau of ties forms around it."""
+    from mapnav.robomap.model import PRESENCE_CLIP, presence_scaled
+
+    logits = torch.zeros(1, 1, 224, 224)
+    logits[0, 0, 100:140, 30:70] = torch.linspace(2.0, 6.0, 1600).reshape(40, 40)
+    heat = torch.sigmoid(presence_scaled(logits, torch.tensor([25.0])))
+    assert int((heat == heat.max()).sum()) == 1 and int(heat.flatten().argmax()) == int(logits.flatten().argmax())
+    assert float(heat.max()) == pytest.approx(1.0 - PRESENCE_CLIP, abs=1e-6)
+    assert float(torch.sigmoid(presence_scaled(logits, torch.tensor([-30.0]))).max()) == pytest.approx(PRESENCE_CLIP, rel=1e-3)
 
 
 def test_checkpoint_round_trip_fp16_and_fp32(tmp_path):

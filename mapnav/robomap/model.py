@@ -9,9 +9,9 @@ peak value remains a confidence that refusal can threshold.
 The presence head decides that peak's height apart from where it stands: trained to push the peak of
 an absent target down, the heatmap itself unlearns where present ones are (on val, peak-in-region fell
 from 0.61 to 0.38-0.44 with `presence_weight`). The head reads the backbone's features and the raw
-peak, detached, so localisation trains exactly as without it; `forward` then shifts the logits so their
-peak's sigmoid is the head's presence probability. Argmax and the heatmap's shape near the peak stay
-the decoder's, and everything downstream that reads the peak as a confidence reads the head.
+peak, detached, so localisation trains exactly as without it; `forward` then scales the heatmap so its
+peak is the head's presence probability (`presence_scaled`). Every pixel's order stays the decoder's,
+and everything downstream that reads the peak as a confidence reads the head.
 
 Checkpoints: `<name>.safetensors` (tensors only, fp16 or fp32) + `<name>.json` beside it (format,
 model config, metadata). Loading checks every tensor name and shape; never pickle.
@@ -100,6 +100,21 @@ class PresenceHead(nn.Module):
         return self.mlp(pooled)[:, 0]
 
 
+PRESENCE_CLIP = 1e-4  # the presence probability kept within [clip, 1 - clip]: logits stay below 9.2
+
+
+def presence_scaled(logits: torch.Tensor, presence: torch.Tensor) -> torch.Tensor:
+    """Logits [B, 1, H, W] whose heatmap is the decoder's scaled to peak at sigmoid(presence) [B].
+
+    Scaled in probability, not shifted in logit: a shift puts a confident peak (presence logits reach 20)
+    where float32's sigmoid is exactly 1 for thousands of pixels, and the argmax among the ties lands
+    anywhere (on val, peak-in-region 0.44 against the decoder's 0.64). Scaling keeps every pixel's order."""
+    log_heat = nn.functional.logsigmoid(logits.float())
+    p = torch.sigmoid(presence.float()).clamp(PRESENCE_CLIP, 1.0 - PRESENCE_CLIP)[:, None, None, None]
+    log_h = log_heat - log_heat.amax(dim=(2, 3), keepdim=True) + torch.log(p)  # log(heat * p / peak)
+    return log_h - torch.log1p(-torch.exp(log_h))  # the logit of that
+
+
 class RoboMapModel(nn.Module):
     def __init__(self, backbone: nn.Module, decoder: nn.Module, config: ModelConfig | None = None,
                  presence: nn.Module | None = None) -> None:
@@ -123,11 +138,9 @@ class RoboMapModel(nn.Module):
 
     def forward(self, images: torch.Tensor, text_emb: torch.Tensor) -> torch.Tensor:
         """images float [B, 3, 224, 224] normalised, text_emb [B, D] (or [B, 1 + T, D], see text_tokens)
-        -> logits [B, 1, 224, 224]; with a presence head, shifted so the peak's sigmoid is its presence."""
+        -> logits [B, 1, 224, 224]; with a presence head, those of the heatmap scaled to peak at its presence."""
         logits, presence = self.logits_and_presence(images, text_emb)
-        if presence is None:
-            return logits
-        return logits - logits.amax(dim=(2, 3), keepdim=True) + presence.to(logits.dtype)[:, None, None, None]
+        return logits if presence is None else presence_scaled(logits, presence)
 
     def logits_and_presence(self, images: torch.Tensor, text_emb: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor | None]:
         """The decoder's raw logits [B, 1, 224, 224] and the presence head's logit [B] (None without one),

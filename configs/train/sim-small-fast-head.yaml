@@ -5,6 +5,9 @@
 #   mapnav datagen data/grounding-v2 --worlds 20 --views 10 --heldout   # val split (held-out seeds, VAL phrasings)
 #   mapnav train configs/train/sim-small-fast-head.yaml
 # 6,000 steps: sim-small-fast scored the same on val at 6,000 and 10,000 (0.614 / 0.613, the model card).
+# Not shipped: on val refusal 0.983 / false refusals 0.032 at peak-in-region 0.650 through the text side,
+# but the sure head leaves the navigator nothing to rank (dev 51 of 78 reached against v3's 63); see the
+# model card's presence-head section.
 data: data/grounding-v2
 model: sim-small-fast-head
 loss: softmax_ce

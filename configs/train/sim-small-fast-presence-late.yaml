@@ -4,7 +4,8 @@
 #   mapnav datagen data/grounding-v2 --worlds 20 --views 10 --heldout   # val split (held-out seeds, VAL phrasings)
 #   mapnav train configs/train/sim-small-fast-presence-late.yaml
 # With the term from the first step at weight 1.0 (sim-small-fast-presence.yaml) val refusal was 0.989 but
-# peak-in-region fell from 0.614 to 0.383; see the model card's presence-term section.
+# peak-in-region fell from 0.614 to 0.383. Switched on halfway it still fell, to 0.444 (refusal 0.959 at
+# <= 10 % false refusals); not shipped, see the model card's presence-term section.
 data: data/grounding-v2
 model: sim-small-fast
 loss: softmax_ce

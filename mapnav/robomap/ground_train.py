@@ -374,6 +374,7 @@ def train_stream(cfg: StreamTrainConfig, progress: bool = True) -> dict:
         loss.backward()
         torch.nn.utils.clip_grad_norm_(stream.parameters(), 1.0)
         opt.step()
+        loss = loss.detach()
         if not math.isfinite(float(loss)):
             raise MapnavError(f"ground-stream training diverged at step {step + 1} (loss {float(loss)}); "
                               f"the best checkpoint so far is in {out}")

@@ -43,11 +43,21 @@ def softmax_ce_loss(logits: torch.Tensor, target: torch.Tensor, bce_weight: floa
     return loss.mean()
 
 
+def target_present(target: torch.Tensor) -> torch.Tensor:
+    """bool [B]: whether each target heatmap [B, 1, H, W] marks a region (False: the target is absent)."""
+    return (target.float().flatten(1) > 1e-6).any(dim=1)
+
+
+def presence_head_loss(presence: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
+    """BCE of the presence head's logit [B] against whether the target is in the image."""
+    return F.binary_cross_entropy_with_logits(presence.float(), target_present(target).float())
+
+
 def presence_loss(logits: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
     b = logits.shape[0]
     flat_logits = logits.float().reshape(b, -1)
     region = target.float().reshape(b, -1) > 1e-6  # [B, H*W]
-    present = region.any(dim=1)  # [B]
+    present = target_present(target)  # [B]
     # the peak within the region for a present target, anywhere for an absent one
     peak = torch.where(region | ~present[:, None], flat_logits, torch.finfo(flat_logits.dtype).min).amax(dim=1)
     return F.binary_cross_entropy_with_logits(peak, present.float())

@@ -317,7 +317,7 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True, until: 
     """
     from mapnav.fileio import ensure_dir
     from mapnav.robomap.dataset import GroundingDataset, photometric_augment
-    from mapnav.robomap.losses import get_loss, presence_loss
+    from mapnav.robomap.losses import get_loss, presence_head_loss, presence_loss
     from mapnav.robomap.model import load_model, save_model
     from mapnav.robomap.text import TextEncoder
 
@@ -392,8 +392,7 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True, until: 
             target = batch["target"].to(device)
             loss = loss_fn(logits, target)
             if presence is not None:  # the presence head: is the target anywhere in the image
-                present = (target.flatten(1) > 1e-6).any(dim=1).float()
-                loss = loss + torch.nn.functional.binary_cross_entropy_with_logits(presence.float(), present)
+                loss = loss + presence_head_loss(presence, target)
             if cfg.presence_weight > 0 and step >= cfg.presence_from:
                 loss = loss + cfg.presence_weight * presence_loss(logits, target)
             opt.zero_grad(set_to_none=True)

@@ -250,20 +250,18 @@ def _inputs(model, seed: int = 0):
 
 
 def _forward_fn(model):
-    import torch
-
+    """One frame's inference as the grounder runs it (`RoboMapModel.infer_heatmaps`)."""
     model.eval()
     img, text = _inputs(model)
 
     def run():
-        with torch.inference_mode():
-            model.heatmap(model(model.normalise(img), text))
+        model.infer_heatmaps(img, text)
 
     return run
 
 
 def forward_ms(model, repeats: int = 20) -> float:
-    """Median forward time (normalise + model + sigmoid) of one 224 x 224 frame, batch 1, 2 threads."""
+    """Median inference time (`RoboMapModel.infer_heatmaps`) of one 224 x 224 frame, batch 1, 2 threads."""
     import torch
 
     prev = torch.get_num_threads()

@@ -200,15 +200,9 @@ class RobomapGrounder(Grounder):
 
         if rgb.shape[:2] != (MODEL_SIZE, MODEL_SIZE):
             rgb = cv2.resize(rgb, (MODEL_SIZE, MODEL_SIZE), interpolation=cv2.INTER_AREA)
-        m = self.model
-        with torch.inference_mode():
-            img = torch.from_numpy(np.ascontiguousarray(rgb.transpose(2, 0, 1)))[None]  # uint8 [1, 3, 224, 224]
-            # m.normalise and m.heatmap computed in place: the same operations on the same values, without
-            # the temporaries (the float copy of the image is the only new input tensor)
-            x = img.float().div_(255.0).sub_(m.pixel_mean).div_(m.pixel_std)
-            text = torch.cat([self._text_embedding(t) for t in texts])  # [B, D] or [B, 1 + T, D]
-            x = x.expand(len(texts), -1, -1, -1).contiguous(memory_format=torch.channels_last)  # [B, 3, 224, 224]
-            return m(x, text).sigmoid_()[:, 0].numpy()  # float32 [B, 224, 224]
+        img = torch.from_numpy(np.ascontiguousarray(rgb.transpose(2, 0, 1)))[None]  # uint8 [1, 3, 224, 224]
+        text = torch.cat([self._text_embedding(t) for t in texts])  # [B, D] or [B, 1 + T, D]
+        return self.model.infer_heatmaps(img, text).numpy()  # float32 [B, 224, 224]
 
     def ground_texts(self, view: View, instruction: str) -> list[str]:
         """The object texts predict_ground will ask the image model about for this view and instruction

@@ -155,6 +155,18 @@ class RoboMapModel(nn.Module):
     def heatmap(logits: torch.Tensor) -> torch.Tensor:
         return torch.sigmoid(logits.float())
 
+    def infer_heatmaps(self, image: torch.Tensor, text_emb: torch.Tensor) -> torch.Tensor:
+        """Inference as the grounder runs it (and the benchmark times it): one uint8 image [1, 3, 224, 224]
+        under every text of text_emb [B, ...] -> heatmaps float32 [B, 224, 224].
+
+        `normalise` and `heatmap` computed in place (the same operations on the same values, without
+        their temporaries: the float copy of the image is the only new input tensor), the input in
+        channels_last, the layout oneDNN's convolutions run fastest in."""
+        with torch.inference_mode():
+            x = image.float().div_(255.0).sub_(self.pixel_mean).div_(self.pixel_std)
+            x = x.expand(len(text_emb), -1, -1, -1).contiguous(memory_format=torch.channels_last)
+            return self(x, text_emb).sigmoid_()[:, 0]
+
 
 def build_model(config: ModelConfig | str = DEFAULT_MODEL, pretrained_trunk: bool = True) -> RoboMapModel:
     cfg = model_config(config) if isinstance(config, str) else config

@@ -22,6 +22,35 @@ def test_shapes_and_conditioning():
     assert coordinate_channels().shape == (4, *GROUND_GRID.shape)
 
 
+def test_the_quarter_layout_predicts_every_cell_from_quarter_resolution_features():
+    torch.manual_seed(0)
+    s = RelationStream(StreamConfig(width=16, dilations=(1, 2), layout="quarter")).eval()
+    x = torch.rand(2, IN_CHANNELS, *GROUND_GRID.shape)
+    rel, dist = torch.tensor([relation_index("behind"), UNKNOWN_INDEX]), torch.tensor([0.0, 3.0])
+    out = s(x, rel, dist)
+    assert out.shape == (2, *GROUND_GRID.shape)
+    # the head gives each of a 1/4 cell's 4 x 4 sub-cells its own logit (not one upsampled value) ...
+    assert len(torch.unique(out[0, :4, :4])) == 16
+    # ... and a change in one 4 x 4 patch of the input reaches cells far beyond it (the dilated blocks)
+    y = x.clone()
+    y[:, :, 64:68, 64:68] += 1.0
+    moved = (s(y, rel, dist) - out).abs()[0] > 1e-6
+    assert moved[64:68, 64:68].all() and moved[:, :40].any()
+    with pytest.raises(ValueError, match="layout"):
+        StreamConfig(layout="pyramid")
+
+
+def test_a_quarter_stream_round_trips_with_its_layout(tmp_path):
+    torch.manual_seed(2)
+    s = RelationStream(StreamConfig(width=16, dilations=(1,), layout="quarter"))
+    save_stream(s, tmp_path / "q.safetensors", {})
+    t, doc = load_stream(tmp_path / "q.safetensors")
+    assert doc["config"]["layout"] == "quarter" and t.config == s.config
+    x = torch.rand(1, IN_CHANNELS, *GROUND_GRID.shape)
+    assert torch.allclose(s.eval()(x, torch.tensor([0]), torch.tensor([0.0])),
+                          t(x, torch.tensor([0]), torch.tensor([0.0])), atol=0.05)
+
+
 def test_ground_values_peak_at_the_confidence_and_loss_prefers_the_region():
     logits = torch.zeros(1, 8, 8)
     logits[0, 2, 3] = 5.0

@@ -40,6 +40,8 @@ VIEW_CHANNELS = 5  # instruction, object A, object B, floor seen, object hits (t
 COLOUR_CHANNELS = 3  # with StreamConfig.floor_colour: the view's RGB lifted (after the view channels)
 IN_CHANNELS = VIEW_CHANNELS + 4  # x, y, cos bearing, sin bearing
 STREAM_FORMAT = "mapnav-ground-stream"
+LAYOUTS = ("unet", "quarter")
+QUARTER = 4  # the quarter layout's cells per side of one of its 1/4-resolution cells
 SHIPPED_STREAM = Path(__file__).parent / "weights" / "robomap-ground-stream.safetensors"
 # Inference under bf16 autocast on channels_last inputs, the precision the shipped stream was trained
 # and chosen on val in (configs/train/ground-stream.yaml, bf16: true), where the CPU computes bf16 itself
@@ -64,10 +66,15 @@ def inference_bf16() -> bool:
 
 @dataclass(frozen=True)
 class StreamConfig:
-    width: int = 32  # channels at 1/2 resolution; 2x at 1/4
-    blocks: int = 2  # residual blocks per resolution
+    width: int = 32  # unet: channels at 1/2 resolution, 2x at 1/4; quarter: channels at 1/4
+    blocks: int = 2  # unet: residual blocks at 1/2 resolution
     dilations: tuple[int, ...] = (1, 2, 4)  # of the 1/4-resolution blocks (receptive field for "between")
     floor_colour: bool = False  # the view's colours lifted onto the grid too (a path is only seen in colour)
+    layout: str = "unet"  # unet: 1/2 and 1/4 resolution, bilinear up; quarter: 1/4 only, sub-cell head
+
+    def __post_init__(self) -> None:
+        if self.layout not in LAYOUTS:
+            raise ValueError(f"unknown stream layout {self.layout!r}; valid: {', '.join(LAYOUTS)}")
 
     @property
     def view_channels(self) -> int:
@@ -140,7 +147,12 @@ class _Block(nn.Module):
 
 
 class RelationStream(nn.Module):
-    """[B, in_channels, rows, cols] + relation [B] + distance [B] -> logits [B, rows, cols] (a small U-Net)."""
+    """[B, in_channels, rows, cols] + relation [B] + distance [B] -> logits [B, rows, cols].
+
+    `unet`: a small U-Net (blocks at 1/2 resolution, dilated blocks at 1/4, bilinear back up).
+    `quarter`: the dilated blocks at 1/4 resolution only, from a 4 x 4 patchify stem, and a head that
+    predicts each 1/4 cell's 4 x 4 sub-cells (pixel shuffle): a sixth of unet's work at the same width.
+    """
 
     def __init__(self, config: StreamConfig = StreamConfig()) -> None:
         super().__init__()
@@ -148,6 +160,11 @@ class RelationStream(nn.Module):
         w, cond = config.width, 64
         self.relation = nn.Embedding(len(STREAM_RELATIONS), cond)
         self.distance = nn.Linear(2, cond)  # (distance / 5 m, has distance)
+        if config.layout == "quarter":
+            self.stem = nn.Sequential(nn.Conv2d(config.in_channels, w, QUARTER, stride=QUARTER), nn.GELU())
+            self.low = nn.ModuleList(_Block(w, cond, d) for d in config.dilations)
+            self.head = nn.Conv2d(w, QUARTER * QUARTER, 1)
+            return
         self.stem = nn.Sequential(nn.Conv2d(config.in_channels, w, 3, stride=2, padding=1), nn.GELU())  # 1/2
         self.high = nn.ModuleList(_Block(w, cond) for _ in range(config.blocks))
         self.down = nn.Sequential(nn.Conv2d(w, 2 * w, 3, stride=2, padding=1), nn.GELU())  # 1/4
@@ -159,6 +176,11 @@ class RelationStream(nn.Module):
     def forward(self, x: torch.Tensor, relation: torch.Tensor, distance: torch.Tensor) -> torch.Tensor:
         d = torch.stack([distance / 5.0, (distance > 0).to(distance.dtype)], dim=1)  # [B, 2]
         c = nn.functional.gelu(self.relation(relation) + self.distance(d))  # [B, 64]
+        if self.config.layout == "quarter":
+            h = self.stem(x)  # [B, w, R/4, C/4]
+            for blk in self.low:
+                h = blk(h, c)
+            return nn.functional.pixel_shuffle(self.head(h), QUARTER)[:, 0]  # [B, R, C]
         h = self.stem(x)  # [B, w, R/2, C/2]
         for blk in self.high:
             h = blk(h, c)
@@ -219,7 +241,8 @@ def load_stream(path) -> tuple[RelationStream, dict]:
     cfg = doc["config"]
     stream = RelationStream(StreamConfig(width=int(cfg["width"]), blocks=int(cfg["blocks"]),
                                          dilations=tuple(int(d) for d in cfg["dilations"]),
-                                         floor_colour=bool(cfg.get("floor_colour", False))))
+                                         floor_colour=bool(cfg.get("floor_colour", False)),
+                                         layout=str(cfg.get("layout", "unet"))))
     verify_pinned(path, required=is_shipped(path))
     state = read_safetensors(path)
     try:

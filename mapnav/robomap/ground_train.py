@@ -19,6 +19,7 @@ import json
 import math
 import time
 from pathlib import Path
+from typing import Literal
 
 import numpy as np
 import torch
@@ -38,6 +39,7 @@ class StreamTrainConfig(BaseModel):
     width: int = Field(32, ge=8)
     blocks: int = Field(2, ge=1)
     dilations: tuple[int, ...] = (1, 2, 4)
+    layout: Literal["unet", "quarter"] = "unet"  # StreamConfig.layout
     steps: int = Field(1500, ge=1)
     batch_size: int = Field(32, ge=1)
     lr: float = 2e-3
@@ -318,7 +320,8 @@ def initial_stream(cfg: StreamTrainConfig):
     architecture, or a fresh one."""
     from mapnav.robomap.ground_stream import RelationStream, StreamConfig, load_stream
 
-    want = StreamConfig(width=cfg.width, blocks=cfg.blocks, dilations=tuple(cfg.dilations), floor_colour=cfg.floor_colour)
+    want = StreamConfig(width=cfg.width, blocks=cfg.blocks, dilations=tuple(cfg.dilations),
+                        floor_colour=cfg.floor_colour, layout=cfg.layout)
     if cfg.init is None:
         return RelationStream(want)
     stream, _ = load_stream(cfg.init)

@@ -24,7 +24,7 @@ from __future__ import annotations
 
 from dataclasses import asdict, dataclass
 from functools import lru_cache
-from typing import Callable
+from typing import Callable, Literal, get_args
 from pathlib import Path
 
 import numpy as np
@@ -40,7 +40,8 @@ VIEW_CHANNELS = 5  # instruction, object A, object B, floor seen, object hits (t
 COLOUR_CHANNELS = 3  # with StreamConfig.floor_colour: the view's RGB lifted (after the view channels)
 IN_CHANNELS = VIEW_CHANNELS + 4  # x, y, cos bearing, sin bearing
 STREAM_FORMAT = "mapnav-ground-stream"
-LAYOUTS = ("unet", "quarter")
+StreamLayout = Literal["unet", "quarter"]
+LAYOUTS = get_args(StreamLayout)
 QUARTER = 4  # the quarter layout's cells per side of one of its 1/4-resolution cells
 SHIPPED_STREAM = Path(__file__).parent / "weights" / "robomap-ground-stream.safetensors"
 # Inference under bf16 autocast on channels_last inputs, the precision the shipped stream was trained
@@ -70,7 +71,7 @@ class StreamConfig:
     blocks: int = 2  # unet: residual blocks at 1/2 resolution
     dilations: tuple[int, ...] = (1, 2, 4)  # of the 1/4-resolution blocks (receptive field for "between")
     floor_colour: bool = False  # the view's colours lifted onto the grid too (a path is only seen in colour)
-    layout: str = "unet"  # unet: 1/2 and 1/4 resolution, bilinear up; quarter: 1/4 only, sub-cell head
+    layout: StreamLayout = "unet"  # unet: 1/2 and 1/4 resolution, bilinear up; quarter: 1/4 only, sub-cell head
 
     def __post_init__(self) -> None:
         if self.layout not in LAYOUTS:

@@ -19,7 +19,6 @@ import json
 import math
 import time
 from pathlib import Path
-from typing import Literal
 
 import numpy as np
 import torch
@@ -27,6 +26,7 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from mapnav.errors import MapnavError
 from mapnav.mapping.ground import peak_in_region
+from mapnav.robomap.ground_stream import StreamLayout
 from mapnav.robomap.grounder import object_text
 
 
@@ -39,7 +39,7 @@ class StreamTrainConfig(BaseModel):
     width: int = Field(32, ge=8)
     blocks: int = Field(2, ge=1)
     dilations: tuple[int, ...] = (1, 2, 4)
-    layout: Literal["unet", "quarter"] = "unet"  # StreamConfig.layout
+    layout: StreamLayout = "unet"
     steps: int = Field(1500, ge=1)
     batch_size: int = Field(32, ge=1)
     lr: float = 2e-3

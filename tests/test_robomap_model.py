@@ -221,9 +221,11 @@ def test_token_fusion_ignores_padding_and_needs_token_features():
         model(img, torch.randn(1, 384))
 
 
-def test_the_grounders_in_place_pre_and_post_processing_equals_the_models_own_bit_for_bit():
+def test_the_grounders_in_place_pre_and_post_processing_equals_the_models_own_bit_for_bit(monkeypatch):
+    import mapnav.robomap.model as model_module
     from mapnav.robomap.grounder import SHIPPED_WEIGHTS, RobomapGrounder
 
+    monkeypatch.setattr(model_module, "INFERENCE_BF16", False)  # the same precision as the model's own call
     g = RobomapGrounder(SHIPPED_WEIGHTS)
     rgb = np.random.default_rng(3).integers(0, 256, (224, 224, 3), dtype=np.uint8)
     text = "free space between the sweepers"
@@ -235,3 +237,35 @@ def test_the_grounders_in_place_pre_and_post_processing_equals_the_models_own_bi
     assert got.dtype == np.float32 and got.shape == (224, 224)
     assert np.array_equal(got, want)
     assert np.array_equal(g.predict(rgb, text).values, want)  # a 224 x 224 image needs no resize either way
+
+
+def test_inference_takes_a_batch_of_images_or_one_shared_and_bf16_keeps_the_heatmaps():
+    """infer_heatmaps on B images equals the model's own forward bit for bit in fp32 (the benchmark
+    scores batches through it); one image is shared by every text; bf16 autocast (what a CPU with bf16
+    units runs) moves no value by more than a few thousandths and keeps the float32 output."""
+    model = build_model(TINY).eval()
+    gen = torch.Generator().manual_seed(5)
+    img = torch.randint(0, 256, (3, 3, 224, 224), dtype=torch.uint8, generator=gen)
+    text = torch.nn.functional.normalize(torch.randn(3, TINY.backbone.text_dim, generator=gen), dim=1)
+    with torch.inference_mode():
+        want = model.heatmap(model(model.normalise(img), text))[:, 0]
+        shared = model.heatmap(model(model.normalise(img[:1]).expand(3, -1, -1, -1), text))[:, 0]
+    got = model.infer_heatmaps(img, text, bf16=False)
+    assert got.dtype == torch.float32 and got.shape == (3, 224, 224)
+    assert torch.equal(got, want)
+    assert torch.equal(model.infer_heatmaps(img[:1], text, bf16=False), shared)
+    low = model.infer_heatmaps(img, text, bf16=True)
+    assert low.dtype == torch.float32
+    assert float((low - want).abs().max()) < 0.02
+
+
+def test_the_image_models_precision_follows_the_cpu_and_its_switch(monkeypatch):
+    import mapnav.robomap.model as model_module
+
+    monkeypatch.setattr(model_module, "INFERENCE_BF16", True)
+    monkeypatch.setattr(model_module, "native_bf16", lambda: False)
+    assert model_module.inference_bf16() is False
+    monkeypatch.setattr(model_module, "native_bf16", lambda: True)
+    assert model_module.inference_bf16() is True
+    monkeypatch.setattr(model_module, "INFERENCE_BF16", False)
+    assert model_module.inference_bf16() is False

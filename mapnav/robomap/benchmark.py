@@ -170,10 +170,9 @@ def evaluate_grounding(model_or_grounder, data_dir: str | Path, split: str = "va
                 evals = np.stack([unpack_mask(d["eval_bits"][j]) for j in js])  # bool [B, 224, 224]
                 texts = [texts_of[str(t)] for t in d["text"][js]]
                 if model is not None:
-                    with torch.inference_mode():
-                        img = torch.from_numpy(np.ascontiguousarray(rgb.transpose(0, 3, 1, 2)))  # [B, 3, 224, 224]
-                        t_emb = torch.stack([emb[int(ds.text_ids[lo + j])] for j in js])  # [B, (1 + T,) 384]
-                        heat = model.heatmap(model(model.normalise(img), t_emb))[:, 0].numpy()  # [B, 224, 224]
+                    img = torch.from_numpy(np.ascontiguousarray(rgb.transpose(0, 3, 1, 2)))  # [B, 3, 224, 224]
+                    t_emb = torch.stack([emb[int(ds.text_ids[lo + j])] for j in js])  # [B, (1 + T,) 384]
+                    heat = model.infer_heatmaps(img, t_emb).numpy()  # [B, 224, 224]
                 else:
                     heat = np.stack([np.asarray(grounder.predict(View(rgb=r), t).values, dtype=np.float32)
                                      for r, t in zip(rgb, texts)])

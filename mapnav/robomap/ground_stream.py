@@ -32,6 +32,7 @@ import torch
 from torch import nn
 
 from mapnav.mapping.ground import GROUND_GRID, GroundGrid, Lifter
+from mapnav.robomap.precision import native_bf16
 from mapnav.tasks.spec import RELATIONS
 
 STREAM_RELATIONS = tuple(RELATIONS) + ("unknown",)  # conditioning classes
@@ -46,18 +47,10 @@ QUARTER = 4  # the quarter layout's cells per side of one of its 1/4-resolution 
 SHIPPED_STREAM = Path(__file__).parent / "weights" / "robomap-ground-stream.safetensors"
 # Inference under bf16 autocast on channels_last inputs, the precision the shipped stream was trained
 # and chosen on val in (configs/train/ground-stream.yaml, bf16: true), where the CPU computes bf16 itself
-# (AMX or AVX512-BF16: 1.8x faster than fp32 there); elsewhere fp32, since without those units oneDNN
-# emulates bf16: on an AVX2-only EPYC one stream forward took 140 ms in bf16 against 17.5 ms in fp32
-# (1 thread), and the ground regression figures are the same in both (peak-in-region 0.951, refusal
-# accuracy 0.963, false refusals 0.049 on its 149 samples).
+# (AMX or AVX512-BF16: 1.8x faster than fp32 there; `mapnav.robomap.precision`), elsewhere fp32. The
+# ground regression figures are the same in both (peak-in-region 0.951, refusal accuracy 0.963, false
+# refusals 0.049 on its 149 samples).
 INFERENCE_BF16 = True
-
-
-@lru_cache(maxsize=1)
-def native_bf16() -> bool:
-    """Whether this CPU has bf16 arithmetic units (AMX tiles or AVX512-BF16) that oneDNN uses."""
-    checks = [getattr(torch.cpu, name, None) for name in ("_is_amx_tile_supported", "_is_avx512_bf16_supported")]
-    return any(bool(check()) for check in checks if check is not None)
 
 
 def inference_bf16() -> bool:

@@ -37,6 +37,7 @@ from mapnav.errors import MapnavError
 from mapnav.fileio import read_json_config
 from mapnav.robomap.backbone import BackboneConfig, SimBackbone
 from mapnav.robomap.decoder import DecoderConfig, build_decoder
+from mapnav.robomap.precision import native_bf16
 
 IMAGE_MEAN = (0.485, 0.456, 0.406)  # ImageNet, also right for the EfficientNet trunk
 IMAGE_STD = (0.229, 0.224, 0.225)
@@ -100,6 +101,8 @@ class PresenceHead(nn.Module):
         return self.mlp(pooled)[:, 0]
 
 
+# bf16 autocast for inference where the CPU computes bf16 itself (`mapnav.robomap.precision`).
+INFERENCE_BF16 = False
 PRESENCE_CLIP = 1e-4  # the presence probability kept within [clip, 1 - clip]: logits stay below 9.2
 
 
@@ -155,17 +158,26 @@ class RoboMapModel(nn.Module):
     def heatmap(logits: torch.Tensor) -> torch.Tensor:
         return torch.sigmoid(logits.float())
 
-    def infer_heatmaps(self, image: torch.Tensor, text_emb: torch.Tensor) -> torch.Tensor:
-        """Inference as the grounder runs it (and the benchmark times it): one uint8 image [1, 3, 224, 224]
-        under every text of text_emb [B, ...] -> heatmaps float32 [B, 224, 224].
+    def infer_heatmaps(self, image: torch.Tensor, text_emb: torch.Tensor, bf16: bool | None = None) -> torch.Tensor:
+        """Inference as the grounder runs it (and the benchmarks score and time it): uint8 images
+        [B or 1, 3, 224, 224] under the texts of text_emb [B, ...] (one image is shared by every text)
+        -> heatmaps float32 [B, 224, 224].
 
         `normalise` and `heatmap` computed in place (the same operations on the same values, without
         their temporaries: the float copy of the image is the only new input tensor), the input in
-        channels_last, the layout oneDNN's convolutions run fastest in."""
-        with torch.inference_mode():
+        channels_last, the layout oneDNN's convolutions run fastest in. bf16 None: `inference_bf16()`."""
+        bf16 = inference_bf16() if bf16 is None else bf16
+        with torch.inference_mode(), torch.autocast("cpu", dtype=torch.bfloat16, enabled=bf16):
             x = image.float().div_(255.0).sub_(self.pixel_mean).div_(self.pixel_std)
-            x = x.expand(len(text_emb), -1, -1, -1).contiguous(memory_format=torch.channels_last)
-            return self(x, text_emb).sigmoid_()[:, 0]
+            if len(x) == 1:
+                x = x.expand(len(text_emb), -1, -1, -1)
+            x = x.contiguous(memory_format=torch.channels_last)
+            return self(x, text_emb).float().sigmoid_()[:, 0]
+
+
+def inference_bf16() -> bool:
+    """The image model's inference precision here: bf16 autocast when INFERENCE_BF16 and the CPU computes bf16."""
+    return INFERENCE_BF16 and native_bf16()
 
 
 def build_model(config: ModelConfig | str = DEFAULT_MODEL, pretrained_trunk: bool = True) -> RoboMapModel:

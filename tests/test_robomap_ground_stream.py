@@ -75,6 +75,26 @@ def test_fp16_round_trip(tmp_path):
     assert torch.allclose(a, b, atol=0.05)
 
 
+def test_a_checkpoint_config_without_the_newer_fields_loads_with_their_defaults_and_a_bad_one_is_refused(tmp_path):
+    import json
+
+    from mapnav.errors import MapnavError
+
+    s = RelationStream(StreamConfig(width=16, blocks=1, dilations=(1,)))
+    save_stream(s, tmp_path / "s.safetensors", {})
+    side = tmp_path / "s.json"
+    doc = json.loads(side.read_text())
+    for field in ("floor_colour", "layout"):
+        doc["config"].pop(field)
+    side.write_text(json.dumps(doc))
+    t, _ = load_stream(tmp_path / "s.safetensors")
+    assert t.config == s.config
+    doc["config"]["layout"] = "pyramid"
+    side.write_text(json.dumps(doc))
+    with pytest.raises(MapnavError, match="not a ground-stream config"):
+        load_stream(tmp_path / "s.safetensors")
+
+
 def test_stream_config_is_recognised_and_validated(tmp_path):
     from mapnav.errors import MapnavError
     from mapnav.robomap.ground_train import load_stream_config

@@ -70,6 +70,15 @@ class StreamConfig:
         if self.layout not in LAYOUTS:
             raise ValueError(f"unknown stream layout {self.layout!r}; valid: {', '.join(LAYOUTS)}")
 
+    @classmethod
+    def from_dict(cls, doc: dict) -> "StreamConfig":
+        """The config a checkpoint's JSON records (`asdict`); fields it predates keep their defaults."""
+        base = cls()
+        return cls(width=int(doc["width"]), blocks=int(doc["blocks"]),
+                   dilations=tuple(int(d) for d in doc["dilations"]),
+                   floor_colour=bool(doc.get("floor_colour", base.floor_colour)),
+                   layout=str(doc.get("layout", base.layout)))
+
     @property
     def view_channels(self) -> int:
         """Channels that describe the view (flipped by mirroring), before the coordinates."""
@@ -232,11 +241,11 @@ def load_stream(path) -> tuple[RelationStream, dict]:
     if not path.is_file() or not side.is_file():
         raise MapnavError(f"ground-stream weights not found at {path} (with {side.name} beside it)")
     doc = read_json_config(side, STREAM_FORMAT, f"{STREAM_FORMAT} checkpoint")
-    cfg = doc["config"]
-    stream = RelationStream(StreamConfig(width=int(cfg["width"]), blocks=int(cfg["blocks"]),
-                                         dilations=tuple(int(d) for d in cfg["dilations"]),
-                                         floor_colour=bool(cfg.get("floor_colour", False)),
-                                         layout=str(cfg.get("layout", "unet"))))
+    try:
+        config = StreamConfig.from_dict(doc["config"])
+    except (KeyError, TypeError, ValueError) as exc:
+        raise MapnavError(f"{side}: not a ground-stream config ({type(exc).__name__}: {exc})") from None
+    stream = RelationStream(config)
     verify_pinned(path, required=is_shipped(path))
     state = read_safetensors(path)
     try:

@@ -332,7 +332,8 @@ def initial_stream(cfg: StreamTrainConfig):
 
 def train_stream(cfg: StreamTrainConfig, progress: bool = True) -> dict:
     """Precompute (once), train, keep the best val checkpoint; returns the metrics (also in OUT/metrics.json)."""
-    from mapnav.robomap.ground_stream import UNKNOWN_INDEX, load_stream, native_bf16, region_loss, save_stream
+    from mapnav.robomap.ground_stream import UNKNOWN_INDEX, load_stream, region_loss, save_stream
+    from mapnav.robomap.precision import native_bf16
 
     torch.set_num_threads(cfg.threads)
     torch.manual_seed(cfg.seed)

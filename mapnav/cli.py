@@ -80,14 +80,24 @@ def _click_types(name: str) -> tuple[type, ...]:
     return tuple(t for t in (getattr(m, name, None) for m in modules) if isinstance(t, type))
 
 
-# torch's OpenMP threads sleep between parallel regions instead of spinning (libgomp reads this when
-# torch loads, so it is set before any command imports torch; a value the user set is kept): on a CPU
-# shared with other processes a spinning thread holds the core its sibling in the same forward needs.
-OMP_WAIT_POLICY = "PASSIVE"
+# torch's OpenMP threads wait for the next parallel region by spinning briefly (GOMP_SPINCOUNT spins, tens
+# of microseconds: the gaps between the ops of one forward), then sleep. libgomp's default (300,000
+# spins) holds a core its sibling in the same forward needs when the CPU is shared: 1,203 ms for one
+# view's grounding against 105 ms on 1 thread. Sleeping at once (OMP_WAIT_POLICY=PASSIVE) avoids that,
+# but wakes a thread for every op: the image model and ground stream then took 10.6-11.7 + 8.9-9.8 ms
+# against 6.2-7.2 + 3.9-4.8 ms with 1,000 spins on a quiet 2-core EPYC, and 21-25 against 15-17 ms for
+# the image model beside two busy processes. libgomp reads this when torch loads, so it is set before
+# any command imports torch; a wait policy or spin count the user set is kept.
+GOMP_SPINCOUNT = "1000"
+
+
+def _set_openmp_wait() -> None:
+    if "OMP_WAIT_POLICY" not in os.environ and "GOMP_SPINCOUNT" not in os.environ:
+        os.environ["GOMP_SPINCOUNT"] = GOMP_SPINCOUNT
 
 
 def main(argv: list[str] | None = None) -> None:
-    os.environ.setdefault("OMP_WAIT_POLICY", OMP_WAIT_POLICY)
+    _set_openmp_wait()
     try:
         rv = app(args=argv, standalone_mode=False)
         if rv == 130:  # typer turns KeyboardInterrupt into Exit(130): say so on stderr, once

@@ -128,18 +128,20 @@ def test_eval_scaling_reports_throughput_and_the_peak_rss_of_the_whole_process_t
     assert e["speedup"] == pytest.approx(e["wall_1_worker_s"] / e["wall_2_workers_s"], rel=0.01)
 
 
-@pytest.mark.parametrize("given, expected", [(None, "PASSIVE"), ("ACTIVE", "ACTIVE")])
-def test_the_cli_makes_torch_threads_wait_passively_unless_told_otherwise(given, expected):
-    """The OpenMP runtime torch loads after a command started reads the wait policy the CLI set
-    (OMP_DISPLAY_ENV prints the runtime's own settings); a policy the user set is kept."""
+@pytest.mark.parametrize("given, expected", [({}, "GOMP_SPINCOUNT = '1000'"),
+                                             ({"OMP_WAIT_POLICY": "PASSIVE"}, "GOMP_SPINCOUNT = '0'"),
+                                             ({"GOMP_SPINCOUNT": "5000"}, "GOMP_SPINCOUNT = '5000'")])
+def test_the_cli_makes_torch_threads_spin_briefly_unless_told_otherwise(given, expected):
+    """The OpenMP runtime torch loads after a command started reads the spin count the CLI set
+    (OMP_DISPLAY_ENV=VERBOSE prints the runtime's own settings); a policy or count the user set is kept."""
     import os
 
-    env = {k: v for k, v in os.environ.items() if k != "OMP_WAIT_POLICY"}
-    env.update(OMP_DISPLAY_ENV="TRUE", **({"OMP_WAIT_POLICY": given} if given else {}))
+    env = {k: v for k, v in os.environ.items() if k not in ("OMP_WAIT_POLICY", "GOMP_SPINCOUNT")}
+    env.update(OMP_DISPLAY_ENV="VERBOSE", **given)
     code = "from mapnav import cli; cli.main(['worlds']); import torch; torch.set_num_threads(2); torch.ones(8).sum()"
     p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=120)
     assert p.returncode == 0, p.stderr[-2000:]
-    assert f"OMP_WAIT_POLICY = '{expected}'" in p.stderr, p.stderr[-2000:]
+    assert expected in p.stderr, p.stderr[-2000:]
 
 
 def test_without_shipped_weights_the_shipped_recipes_architecture_is_timed(tmp_path, monkeypatch):

@@ -203,6 +203,18 @@ def test_timing_reports_positive_figures_and_their_ratios():
     assert t["ahd_over_bilinear"] == pytest.approx(t["ahd_decoder_ms"] / t["bilinear_decoder_ms"])
     assert torch.get_num_threads() >= 1
     assert "stream_ms" not in t  # no ground stream given, none timed
+    assert t["image_bf16"] is False and t["stream_bf16"] is None  # the image model ships fp32
+
+
+def test_timing_records_how_the_openmp_threads_waited(monkeypatch):
+    monkeypatch.setenv("GOMP_SPINCOUNT", "1000")
+    monkeypatch.delenv("OMP_WAIT_POLICY", raising=False)
+    assert bm.openmp_wait() == "GOMP_SPINCOUNT=1000"
+    monkeypatch.delenv("GOMP_SPINCOUNT")
+    monkeypatch.setenv("OMP_WAIT_POLICY", "PASSIVE")
+    assert bm.openmp_wait() == "OMP_WAIT_POLICY=PASSIVE"
+    monkeypatch.delenv("OMP_WAIT_POLICY")
+    assert bm.openmp_wait() == "the OpenMP runtime's default"
 
 
 def test_timing_puts_the_ground_stream_beside_the_forward():
@@ -213,6 +225,9 @@ def test_timing_puts_the_ground_stream_beside_the_forward():
                   stream=RelationStream(StreamConfig(width=8, blocks=1, floor_colour=True)))
     assert t["stream_ms"] > 0 and t["stream_min_ms"] <= t["stream_ms"]
     assert t["forward_with_stream_over_render"] == pytest.approx((t["forward_ms"] + t["stream_ms"]) / t["render_ms"])
+    from mapnav.robomap.ground_stream import inference_bf16
+
+    assert t["stream_bf16"] is inference_bf16()
 
 
 def test_heldout_set_matches_the_bench_settings_and_reuses_the_cache(tmp_path, monkeypatch):

@@ -207,6 +207,10 @@ def _timing_table(tm: dict):
     t.add_row("bilinear decoder (same features)", f"{tm['bilinear_decoder_ms']:.3f}",
               f"{tm['bilinear_decoder_min_ms']:.3f}")
     t.add_row("AHD / bilinear (decoder only)", f"{tm['ahd_over_bilinear']:.2f}x", "")
+    precision = "bf16" if tm["image_bf16"] else "fp32"
+    if tm["stream_bf16"] is not None:
+        precision += f", ground stream {'bf16' if tm['stream_bf16'] else 'fp32'}"
+    t.caption = f"image model {precision}; OpenMP wait: {tm['openmp_wait']}"
     return t
 
 

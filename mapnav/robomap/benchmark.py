@@ -296,7 +296,8 @@ def timing(model, repeats: int = 20, world: str = "sweepers", stream=None) -> di
     Forward and render alternate round by round (as do the two decoders), so a busy machine slows both
     alike and the ratios stay meaningful. Keys (medians, plus *_min_ms): forward_ms, render_ms,
     forward_over_render, backbone_ms, ahd_decoder_ms, bilinear_decoder_ms, ahd_over_bilinear, and
-    ahd_share_of_forward (AHD over the whole forward, the two alternating in the decoder rounds). The AHD
+    ahd_share_of_forward (AHD over the whole forward, the two alternating in the decoder rounds), and
+    the conditions: image_bf16, stream_bf16 (the precisions inferred in) and openmp_wait. The AHD
     decoder is the model's own when it is one, else a fresh AHD of its config; the bilinear one is fresh
     (timing does not depend on weight values). With `stream` (the ground stream), its network on one
     view's grid takes its turn in the same rounds: stream_ms and forward_with_stream_over_render, the
@@ -343,6 +344,11 @@ def timing(model, repeats: int = 20, world: str = "sweepers", stream=None) -> di
     with_stream = {} if stream is None else {
         "stream_ms": med["stream"], "stream_min_ms": low["stream"],
         "forward_with_stream_over_render": (med["forward"] + med["stream"]) / med["render"]}
+    from mapnav.robomap.ground_stream import inference_bf16 as stream_bf16
+    from mapnav.robomap.model import inference_bf16 as image_bf16
+
+    conditions = {"image_bf16": image_bf16(), "stream_bf16": None if stream is None else stream_bf16(),
+                  "openmp_wait": openmp_wait()}
     return {"forward_ms": med["forward"], "render_ms": med["render"],
             "forward_over_render": med["forward"] / med["render"], **with_stream,
             "backbone_ms": med["backbone"], "ahd_decoder_ms": med["ahd"], "bilinear_decoder_ms": med["bilinear"],
@@ -350,7 +356,16 @@ def timing(model, repeats: int = 20, world: str = "sweepers", stream=None) -> di
             "ahd_share_of_forward": med["ahd"] / med["forward_again"],
             "forward_min_ms": low["forward"], "render_min_ms": low["render"], "ahd_decoder_min_ms": low["ahd"],
             "bilinear_decoder_min_ms": low["bilinear"],
-            "threads": THREADS, "repeats": int(repeats), "world": world}
+            "threads": THREADS, "repeats": int(repeats), "world": world, **conditions}
+
+
+def openmp_wait() -> str:
+    """How torch's OpenMP threads wait between parallel regions in this process, as the environment
+    set it when torch loaded (the timing depends on it: see `mapnav.cli`)."""
+    policy, spins = os.environ.get("OMP_WAIT_POLICY"), os.environ.get("GOMP_SPINCOUNT")
+    if spins is not None:
+        return f"GOMP_SPINCOUNT={spins}" + (f", OMP_WAIT_POLICY={policy}" if policy else "")
+    return f"OMP_WAIT_POLICY={policy}" if policy else "the OpenMP runtime's default"
 
 
 # --- ablation ----------------------------------------------------------------------------------------

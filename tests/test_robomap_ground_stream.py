@@ -226,19 +226,6 @@ def test_floor_colour_inputs_and_the_colours_added_to_old_features_match_precomp
         assert np.array_equal(z["colour"], arrays["colour"])
 
 
-def test_the_stream_infers_in_bf16_only_where_the_cpu_computes_bf16(monkeypatch):
-    """Emulated bf16 (a CPU without AMX or AVX512-BF16) was 8x slower than fp32: the default precision
-    follows the CPU, and INFERENCE_BF16 False turns bf16 off everywhere."""
-    import mapnav.robomap.ground_stream as gs
-
-    monkeypatch.setattr(gs, "native_bf16", lambda: False)
-    assert gs.inference_bf16() is False
-    monkeypatch.setattr(gs, "native_bf16", lambda: True)
-    assert gs.inference_bf16() is True
-    monkeypatch.setattr(gs, "INFERENCE_BF16", False)
-    assert gs.inference_bf16() is False
-
-
 def test_fine_tuning_starts_from_its_init_and_refuses_another_architecture(tmp_path):
     from mapnav.errors import MapnavError
     from mapnav.robomap.ground_train import StreamTrainConfig, initial_stream

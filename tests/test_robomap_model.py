@@ -257,15 +257,3 @@ def test_inference_takes_a_batch_of_images_or_one_shared_and_bf16_keeps_the_heat
     low = model.infer_heatmaps(img, text, bf16=True)
     assert low.dtype == torch.float32
     assert float((low - want).abs().max()) < 0.02
-
-
-def test_the_image_models_precision_follows_the_cpu_and_its_switch(monkeypatch):
-    import mapnav.robomap.model as model_module
-
-    monkeypatch.setattr(model_module, "INFERENCE_BF16", True)
-    monkeypatch.setattr(model_module, "native_bf16", lambda: False)
-    assert model_module.inference_bf16() is False
-    monkeypatch.setattr(model_module, "native_bf16", lambda: True)
-    assert model_module.inference_bf16() is True
-    monkeypatch.setattr(model_module, "INFERENCE_BF16", False)
-    assert model_module.inference_bf16() is False

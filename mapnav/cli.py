@@ -84,15 +84,25 @@ def _click_types(name: str) -> tuple[type, ...]:
 # of microseconds: the gaps between the ops of one forward), then sleep. libgomp's default (300,000
 # spins) holds a core its sibling in the same forward needs when the CPU is shared: 1,203 ms for one
 # view's grounding against 105 ms on 1 thread. Sleeping at once (OMP_WAIT_POLICY=PASSIVE) avoids that,
-# but wakes a thread for every op: the image model and ground stream then took 10.6-11.7 + 8.9-9.8 ms
-# against 6.2-7.2 + 3.9-4.8 ms with 1,000 spins on a quiet 2-core EPYC, and 21-25 against 15-17 ms for
-# the image model beside two busy processes. libgomp reads this when torch loads, so it is set before
-# any command imports torch; a wait policy or spin count the user set is kept.
+# but wakes a thread for every op: on a quiet 2-core EPYC the image model and ground stream took
+# 10.6-11.7 + 8.9-9.8 ms against 6.2-7.2 + 3.9-4.8 ms with 1,000 spins. On a busy CPU the spins are the
+# cost: with a load average of 4-5 on 2 cores they took 33.7-35.7 + 25.1-25.7 ms against 11.8-21.9 +
+# 7.4-13.0 ms sleeping at once. So a command started while the load average reaches the cores it may
+# use sleeps at once, otherwise it spins briefly. libgomp reads this when torch loads, so it is set
+# before any command imports torch; a wait policy or spin count the user set is kept.
 GOMP_SPINCOUNT = "1000"
 
 
+def _usable_cores() -> int:
+    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
+
+
 def _set_openmp_wait() -> None:
-    if "OMP_WAIT_POLICY" not in os.environ and "GOMP_SPINCOUNT" not in os.environ:
+    if "OMP_WAIT_POLICY" in os.environ or "GOMP_SPINCOUNT" in os.environ:
+        return
+    if os.getloadavg()[0] >= _usable_cores():
+        os.environ["OMP_WAIT_POLICY"] = "PASSIVE"
+    else:
         os.environ["GOMP_SPINCOUNT"] = GOMP_SPINCOUNT
 
 

@@ -128,17 +128,20 @@ def test_eval_scaling_reports_throughput_and_the_peak_rss_of_the_whole_process_t
     assert e["speedup"] == pytest.approx(e["wall_1_worker_s"] / e["wall_2_workers_s"], rel=0.01)
 
 
-@pytest.mark.parametrize("given, expected", [({}, "GOMP_SPINCOUNT = '1000'"),
-                                             ({"OMP_WAIT_POLICY": "PASSIVE"}, "GOMP_SPINCOUNT = '0'"),
-                                             ({"GOMP_SPINCOUNT": "5000"}, "GOMP_SPINCOUNT = '5000'")])
-def test_the_cli_makes_torch_threads_spin_briefly_unless_told_otherwise(given, expected):
-    """The OpenMP runtime torch loads after a command started reads the spin count the CLI set
-    (OMP_DISPLAY_ENV=VERBOSE prints the runtime's own settings); a policy or count the user set is kept."""
+@pytest.mark.parametrize("given, load, expected", [({}, 0.0, "GOMP_SPINCOUNT = '1000'"),
+                                                   ({}, 64.0, "GOMP_SPINCOUNT = '0'"),
+                                                   ({"OMP_WAIT_POLICY": "PASSIVE"}, 0.0, "GOMP_SPINCOUNT = '0'"),
+                                                   ({"GOMP_SPINCOUNT": "5000"}, 64.0, "GOMP_SPINCOUNT = '5000'")])
+def test_the_cli_makes_torch_threads_spin_briefly_on_an_idle_cpu_unless_told_otherwise(given, load, expected):
+    """The OpenMP runtime torch loads after a command started reads the wait the CLI set (OMP_DISPLAY_ENV=VERBOSE
+    prints the runtime's own settings; PASSIVE shows as a spin count of 0): brief spins while the load average
+    is below the cores, none at or above it; a policy or count the user set is kept."""
     import os
 
     env = {k: v for k, v in os.environ.items() if k not in ("OMP_WAIT_POLICY", "GOMP_SPINCOUNT")}
     env.update(OMP_DISPLAY_ENV="VERBOSE", **given)
-    code = "from mapnav import cli; cli.main(['worlds']); import torch; torch.set_num_threads(2); torch.ones(8).sum()"
+    code = (f"import os; os.getloadavg = lambda: ({load}, {load}, {load}); from mapnav import cli; cli.main(['worlds']); "
+            "import torch; torch.set_num_threads(2); torch.ones(8).sum()")
     p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=120)
     assert p.returncode == 0, p.stderr[-2000:]
     assert expected in p.stderr, p.stderr[-2000:]

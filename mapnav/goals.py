@@ -457,11 +457,12 @@ def exploration_goals(costmap: CostMap, robot_pose: Pose2D, yaw: float, distance
                           source="explore") for r, (_, _, x, y, h, c) in enumerate(found)]
 
 
-Action = Literal["accept", "look_around", "look_closer", "explore", "refuse"]
+Action = Literal["accept", "look_around", "look_closer", "explore", "find", "refuse"]
 ACCEPT: Action = "accept"
 LOOK_AROUND: Action = "look_around"
 LOOK_CLOSER: Action = "look_closer"
 EXPLORE: Action = "explore"
+FIND: Action = "find"  # explore for the object the goal is placed by: confident, but the map does not hold it
 REFUSE: Action = "refuse"
 
 
@@ -503,6 +504,12 @@ class RefusalPolicy:
     so most goals accepted after exploring are wrong (dev / dev-b: 1 of 8 right). With the text side's
     absent reading refusing the nouns no world has before any view counts, exploring no longer costs
     refusals (dev / dev-b: 11 of 12 refused, with or without), and it stops 8 false refusals there.
+    find_named: a confident match whose goal is placed by a named object ("left of the trash can") that
+    the map of named objects does not hold after the look around is explored for the same way, within
+    the same `explorations`, until the map holds it; then (or when the explorations are spent) the goal
+    is chosen. Why: the view's confidence can rest on something else the image model takes for the
+    object, and the fused peaks then put the goal where no such object stands (dev: "go left of the
+    garbage can" 4.4 m from the only one, which stood 10.7 m off).
     """
 
     threshold: float | None = None
@@ -512,6 +519,7 @@ class RefusalPolicy:
     look_around_first: bool = True
     explorations: int = 2
     explore_m: float = 8.0
+    find_named: bool = True
 
     def __post_init__(self) -> None:
         if self.threshold is not None and not 0.0 <= self.threshold <= 1.0:
@@ -532,14 +540,18 @@ class RefusalPolicy:
         return self if self.threshold is not None else replace(self, threshold=float(grounder_threshold))
 
     def decide(self, best_score: float | None, looked_around: bool, looked_closer: bool = False,
-               explored: int = 0, may_explore: bool = True) -> Decision:
-        """explored: explorations made so far; may_explore False: no more (the time left is too short)."""
+               explored: int = 0, may_explore: bool = True, named_mapped: bool = True) -> Decision:
+        """explored: explorations made so far; may_explore False: no more (the time left is too short);
+        named_mapped False: the map does not hold the named object the goal is placed by (`find_named`)."""
         if self.threshold is None:
             raise MapnavError("the refusal policy decides with a threshold: resolve it first (RefusalPolicy.resolved)")
         score = 0.0 if best_score is None else float(best_score)
         if not looked_around and self.look_around_views > 1 and (self.look_around_first or score < self.threshold):
             return Decision(LOOK_AROUND, score)
         if score >= self.threshold:
+            if (self.find_named and not named_mapped and looked_around and may_explore
+                    and explored < self.explorations):
+                return Decision(FIND, score)
             return Decision(ACCEPT, score)
         if (not looked_closer and best_score is not None and self.closer_look_ratio > 0
                 and score >= self.closer_look_ratio * self.threshold):

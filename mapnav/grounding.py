@@ -142,10 +142,13 @@ class Grounder:
       projects the image heatmap with the view's depth and camera pose.
     - `referent_heatmaps(view, instruction)`: where the view shows each object the words name, for the
       navigator's map of them ({}: the grounder does not see objects apart from the goal).
+    - `sees_objects`: whether `referent_heatmaps` does (the navigator then waits for the map to hold a
+      named object before placing a goal by it).
     """
 
     name: str = "grounder"
     refuse_threshold: float = DEFAULT_REFUSE_THRESHOLD
+    sees_objects: bool = False
 
     def prepare(self, instructions: Sequence[str]) -> None:
         """Default: nothing to prepare."""

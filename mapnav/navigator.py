@@ -32,12 +32,13 @@ from mapnav.control.checkers import GoalChecker, ProgressChecker
 from mapnav.control.follower import RegulatedPurePursuit
 from mapnav.control.recoveries import default_recoveries
 from mapnav.geometry import wrap_angle
-from mapnav.goals import (ACCEPT, EXPLORE, LOOK_AROUND, LOOK_CLOSER, Decision, GoalCandidate, between_goals,
+from mapnav.goals import (ACCEPT, EXPLORE, FIND, LOOK_AROUND, LOOK_CLOSER, Decision, GoalCandidate, between_goals,
                           exploration_goals, instance_goal, select_goals, side_boxes, side_goal, side_snap)
 from mapnav.grounding import Grounder, Heatmap
 from mapnav.mapping.costmap import CostMap
 from mapnav.nav.config import NavConfig
-from mapnav.nav.decision import (REFERENT_RELATIONS, SIDE_RELATIONS, NavDecision, bearing, best_view_score,
+from mapnav.nav.decision import (OBJECT_RELATIONS, REFERENT_RELATIONS, SIDE_RELATIONS, NavDecision, bearing,
+                                 best_view_score,
                                  closer_look_done, referent_relation, view_relative_relation)
 from mapnav.nav.drive import Fallback, Leg, fade_reason, goal_blocked, is_fading, moved_m, should_refine
 from mapnav.nav.result import (FAILED, REACHED, REFUSED, EpisodeResult, candidate_rows, driven_length,
@@ -84,6 +85,9 @@ class Navigator:
         self._gaps_at: tuple | None = None  # (map updates, pose) the cached gaps were placed for
         self._gaps_cached: list[GoalCandidate] = []
         self.referents = None  # mapping.referents.ReferentLayer of those categories
+        # the map of the named solid objects a goal is placed by (OBJECT_RELATIONS), that the refusal policy's
+        # find_named waits for: `referents` when it maps them, else a layer of its own; None when not asked
+        self.named_objects = None
         self._start = env.pose
         self._along_m: float | None = None  # the distance of "d m along the path"
         self._view_confidence = 0.0  # of the last view grounded
@@ -138,6 +142,21 @@ class Navigator:
             from mapnav.mapping.referents import ReferentLayer
 
             self.referents = ReferentLayer(self.costmap, self._referent[1])
+        self.named_objects = self._named_objects_layer()
+
+    def _named_objects_layer(self):
+        """The layer `named_objects` holds for this instruction (None: nothing to wait for)."""
+        from mapnav.mapping.referents import ReferentLayer
+        from mapnav.sim.categories import CATEGORIES
+
+        if not (self.policy.find_named and self.grounder.sees_objects):
+            return None
+        named = referent_relation(self.grounder, self._instruction, OBJECT_RELATIONS)
+        if named is None or any(CATEGORIES[c].flat for c in named[1]):  # a rug or lawn is floor, not an object cell
+            return None
+        if self.referents is not None and set(named[1]) <= set(self.referents.categories):
+            return self.referents
+        return ReferentLayer(self.costmap, named[1])
 
     def _episode(self, r: EpisodeResult) -> None:
         self.begin(self._instruction)
@@ -198,10 +217,14 @@ class Navigator:
             views_peak = max(views_peak, self._look_around(decision.best_score))
             cands = self.candidates()
             decision = self._verdict(views_peak, cands, looked_around=True)
-        while decision.action in (LOOK_CLOSER, EXPLORE):
+        while decision.action in (LOOK_CLOSER, EXPLORE, FIND):
             if decision.action == LOOK_CLOSER:
                 r.looked_closer = True
                 views_peak = max(views_peak, self._look_closer(cands, decision.best_score))
+            elif decision.action == FIND:
+                r.explored += 1
+                if not self._find_named(decision.best_score):
+                    break  # nowhere to drive: the goal is chosen from the map as it is
             else:
                 r.explored += 1
                 seen = self._explore(decision.best_score)
@@ -211,13 +234,15 @@ class Navigator:
             cands = self.candidates()
             decision = self._verdict(views_peak, cands, looked_around=True, looked_closer=r.looked_closer,
                                      explored=r.explored)
+        if decision.action == FIND:
+            decision = Decision(ACCEPT, decision.best_score)
         return cands, decision, grounding_ms
 
     def _verdict(self, views_peak: float, cands: list[GoalCandidate], looked_around: bool,
                  looked_closer: bool = False, explored: int = 0) -> Decision:
         may_explore = self._time_left() >= EXPLORE_TIME_FRACTION * self.config.max_time_s
         decision = self.policy.decide(best_view_score(views_peak, cands), looked_around, looked_closer,
-                                      explored, may_explore)
+                                      explored, may_explore, self._named_mapped())
         nd = NavDecision.of(decision, self.refusal_threshold, cands)
         for o in self.observers:
             o.on_decision(nd)
@@ -262,6 +287,31 @@ class Navigator:
             return seen
         self._event(f"explored: best view confidence {seen:.2f}")
         return seen
+
+    def _named_mapped(self) -> bool:
+        """Whether the map holds an instance of every named object the goal is placed by (True: none to wait for)."""
+        layer, g = self.named_objects, self.config.goals
+        return layer is None or all(layer.instances(c, g.referent_min_evidence, g.referent_min_cells)
+                                    for c in layer.categories)
+
+    def _find_named(self, best: float) -> bool:
+        """Drive up to `explore_m` towards the view of the last look around that matched best until the
+        map holds the named objects, and look around there if it still does not; False when there was
+        nowhere to drive."""
+        conf, yaw = max(self._views_here, key=lambda v: v[0])
+        names = " and ".join(dict.fromkeys(c.replace("_", " ") for c in self.named_objects.categories))
+        goals = exploration_goals(self.costmap, self.env.pose, yaw, self.policy.explore_m, self.config.goals.max_goal_cost)
+        driven = self._drive_to_look(
+            goals, lambda heat, cand: self._named_mapped(), "exploring towards",
+            lambda cand, res: f"best match {best:.2f}, but no {names} is on the map: exploring {res.length_m:.1f} m "
+                              f"towards the view that matched best (confidence {conf:.2f}) to ({cand.x:.2f}, {cand.y:.2f})")
+        if driven is None:
+            self._event(f"no {names} on the map and nowhere to explore towards the view that matched best", "WARN")
+            return False
+        if not self._named_mapped():
+            self._look_around(best)
+        self._event(f"explored: the map {'holds' if self._named_mapped() else 'still holds no'} {names}")
+        return True
 
     def _look_closer(self, cands: list[GoalCandidate], best: float) -> float:
         """Drive towards the best plannable candidate until a view's confidence clears the threshold or
@@ -589,9 +639,12 @@ class Navigator:
 
     def update_map(self, frame, heat_values: np.ndarray | None = None, ground=None) -> None:
         """Fold one view into the maps: obstacles and affordance (the costmap), and where the named
-        objects stand (the referent layer, for a between / nearest / farthest instruction)."""
-        if self.referents is not None:
-            self.referents.add(frame, self.grounder.referent_heatmaps(frame, self._instruction))
+        objects stand (the referent layer, for a between / nearest / farthest / side instruction, and the
+        named objects a goal is placed by)."""
+        if self.referents is not None or self.named_objects is not None:
+            heats = self.grounder.referent_heatmaps(frame, self._instruction)
+            for layer in {id(x): x for x in (self.referents, self.named_objects) if x is not None}.values():
+                layer.add(frame, heats)
         self.costmap.update(frame, heat_values, ground)
 
     def candidates(self, exclude: list[tuple[float, float]] = ()) -> list[GoalCandidate]:

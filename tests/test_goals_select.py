@@ -171,6 +171,23 @@ def test_refusal_policy_explores_before_refusing():
             RefusalPolicy(0.4, 6, **bad)
 
 
+def test_refusal_policy_explores_for_a_named_object_the_map_does_not_hold():
+    """A confident match whose named object is not on the map: explore for it (within the explorations),
+    then accept; never before the look around, never without time, and never when the map holds it."""
+    from mapnav.goals import FIND
+
+    p = RefusalPolicy(threshold=0.4, look_around_views=6, explorations=2)
+    assert p.find_named  # the default
+    assert p.decide(0.6, looked_around=False, named_mapped=False).action == LOOK_AROUND
+    assert p.decide(0.6, looked_around=True, named_mapped=False).action == FIND
+    assert p.decide(0.6, looked_around=True, explored=1, named_mapped=False).action == FIND
+    assert p.decide(0.6, looked_around=True, explored=2, named_mapped=False).action == ACCEPT  # spent
+    assert p.decide(0.6, looked_around=True, named_mapped=False, may_explore=False).action == ACCEPT
+    assert p.decide(0.6, looked_around=True, named_mapped=True).action == ACCEPT
+    assert RefusalPolicy(0.4, 6, find_named=False).decide(0.6, True, named_mapped=False).action == ACCEPT
+    assert p.decide(0.1, looked_around=True, named_mapped=False).action != FIND  # a faint match explores as before
+
+
 def test_exploration_goals_go_as_far_as_the_map_lets_towards_the_heading():
     from mapnav.goals import exploration_goals
 

@@ -84,6 +84,48 @@ def test_a_faint_match_is_explored_for_before_refusing():
     assert sum("towards the view that matched best" in e for e in result.events) == 1
 
 
+class _SeesObjectsNear(Grounder):
+    """Test grounder: the oracle's heatmap, and a heatmap of each named object that lights its pixels only
+    within `range_m` (as the image model names a far object by a dozen pixels, or not at all)."""
+
+    name = "oracle-sees-objects-near"
+    sees_objects = True
+
+    def __init__(self, oracle, world, range_m: float) -> None:
+        self.oracle, self.range_m = oracle, range_m
+        self.category_of = {o.id: o.category for o in world.objects}
+
+    def predict(self, view, instruction):
+        return self.oracle.predict(view, instruction)
+
+    def understand(self, instruction):
+        return self.oracle.understand(instruction)
+
+    def referent_heatmaps(self, view, instruction):
+        out = {}
+        for cat in self.understand(instruction).objects:
+            ids = [b for b, name in view.body_names.items() if self.category_of.get(name) == cat]
+            out[cat] = (np.isin(view.seg, ids) & (view.depth < self.range_m)).astype(np.float32)
+        return out
+
+
+@pytest.mark.parametrize("range_m, explored", [(4.0, 1), (50.0, 0)])
+def test_a_confident_goal_waits_for_the_named_object_to_be_on_the_map(range_m, explored):
+    """"Near the box" with the box 6.8 m off: a grounder that names the box only within 4 m explores
+    towards the view that matched best until the map holds it, then reaches the goal; one that names it
+    from the start goes at once."""
+    world = load_world("sweepers")
+    result, start = _run(world, "go near the box", lambda oracle: _SeesObjectsNear(oracle, world, range_m))
+    assert result.outcome == REACHED, result.reason
+    region = evaluate(parse("go near the box"), world, start)
+    _, x, y, _ = result.trajectory[-1]
+    assert region.contains(x, y), (x, y, region.distance_to(x, y))
+    assert result.looked_around and result.explored == explored
+    finds = [e for e in result.events if "but no box is on the map: exploring" in e]
+    assert len(finds) == explored
+    assert sum("explored: the map holds box" in e for e in result.events) == explored
+
+
 class _PreferRight(Grounder):
     """Test grounder: the oracle's heatmap, with the right half of the image scored 1.0 and the left
     0.8, so the fenced rug (on the right) is the best candidate and the open one the second."""

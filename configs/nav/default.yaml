@@ -88,3 +88,4 @@ refusal:                  # when to look around, look closer, or refuse (mapnav.
   look_around_first: true # look around before choosing even from a confident first view (not for along)
   explorations: 2         # still below: drive towards the view that matched best and look around there, this
   explore_m: 8.0          # often, this far each time (while half the episode's time is left); 0: refuse instead
+  find_named: true        # confident, but the map holds no named object the goal is placed by: explore the same way

@@ -18,7 +18,7 @@ from mapnav.grounding import Grounder
 class NavDecision:
     """The refusal policy's verdict on the views so far (what `NavObserver.on_decision` gets)."""
 
-    action: str  # goals.ACCEPT | LOOK_AROUND | LOOK_CLOSER | REFUSE
+    action: str  # goals.ACCEPT | LOOK_AROUND | LOOK_CLOSER | EXPLORE | FIND | REFUSE
     confidence: float  # the best view confidence it was made on, [0, 1]
     threshold: float
     candidates: tuple[GoalCandidate, ...]  # ranked, best first
@@ -70,6 +70,7 @@ def view_relative_relation(grounder: Grounder, instruction: str) -> str | None:
 
 REFERENT_RELATIONS = ("between", "nearest", "farthest")  # relations whose goal the map's instances place
 SIDE_RELATIONS = ("left_of", "right_of", "in_front_of", "behind")  # ... and these, with goals.side_from_map
+OBJECT_RELATIONS = REFERENT_RELATIONS + SIDE_RELATIONS + ("near", "at")  # goals placed by a named object
 
 
 def referent_relation(grounder: Grounder, instruction: str,

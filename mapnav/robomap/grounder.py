@@ -69,6 +69,7 @@ def _check_rgb(rgb: np.ndarray) -> np.ndarray:
 @register_grounder("robomap")
 class RobomapGrounder(Grounder):
     name = "robomap"
+    sees_objects = True
 
     def __init__(self, weights: Path | str | None = None, threads: int = 2, text_encoder=None,
                  text_side: Path | str | None = None, conditioning: bool = True,

@@ -22,7 +22,7 @@ def F(tmp_path_factory) -> Path:
 
 # (id, args, needle): "F/..." are inputs, "W/..." paths in the case's working directory.
 CASES = [
-    ("eval-unknown-suite", ["eval", "nightly", "--grounder", "oracle", "--out", "W/o"], "shipped suites: dev, dev-b, fallback"),
+    ("eval-unknown-suite", ["eval", "nightly", "--grounder", "oracle", "--out", "W/o"], "shipped suites: dev, dev-b, dev-c, fallback"),
     ("eval-suite-missing", ["eval", "F/nothere.yaml", "--grounder", "oracle", "--out", "W/o"], "does not exist"),
     ("eval-suite-malformed", ["eval", "F/suite_malformed.yaml", "--grounder", "oracle", "--out", "W/o"],
      "suite_malformed.yaml:3: malformed YAML"),

@@ -25,7 +25,8 @@ def test_the_existing_data_sets_sit_in_their_ranges():
 def test_the_eval_suites_use_their_own_seeds_for_generated_worlds():
     from mapnav.episodes.suite import load_suite
 
-    for name, use in (("standard", "eval"), ("fallback", "eval"), ("smoke", "eval"), ("dev", "dev")):
+    for name, use in (("standard", "eval"), ("fallback", "eval"), ("smoke", "eval"), ("dev", "dev"),
+                      ("dev-b", "dev"), ("dev-c", "dev")):
         for ep in load_suite(name).episodes:
             if ep.world.startswith("random-"):
                 assert use_of_seed(ep.seed) == use, (name, ep.id, ep.seed)

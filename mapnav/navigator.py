@@ -276,17 +276,24 @@ class Navigator:
             seen = max(seen, heat.confidence)
             return seen >= self.refusal_threshold
 
+        if self._drive_towards_best_view(enough, f"best match {best:.2f} < {self.refusal_threshold:.2f}"):
+            self._event(f"explored: best view confidence {seen:.2f}")
+        return seen
+
+    def _drive_towards_best_view(self, until, why: str, nowhere: str = "") -> bool:
+        """Drive up to `explore_m` towards the view of the last look around that matched best, grounding on
+        the way until `until(heat, cand)`; `why` opens the announcement, `nowhere` the warning when no
+        drive could be planned. False when there was nowhere to drive."""
         conf, yaw = max(self._views_here, key=lambda v: v[0])
         goals = exploration_goals(self.costmap, self.env.pose, yaw, self.policy.explore_m, self.config.goals.max_goal_cost)
         driven = self._drive_to_look(
-            goals, enough, "exploring towards",
-            lambda cand, res: f"best match {best:.2f} < {self.refusal_threshold:.2f}: exploring {res.length_m:.1f} m "
-                              f"towards the view that matched best (confidence {conf:.2f}) to ({cand.x:.2f}, {cand.y:.2f})")
+            goals, until, "exploring towards",
+            lambda cand, res: f"{why}: exploring {res.length_m:.1f} m towards the view that matched best "
+                              f"(confidence {conf:.2f}) to ({cand.x:.2f}, {cand.y:.2f})")
         if driven is None:
-            self._event("nowhere to explore towards the view that matched best", "WARN")
-            return seen
-        self._event(f"explored: best view confidence {seen:.2f}")
-        return seen
+            self._event(f"{nowhere}nowhere to explore towards the view that matched best", "WARN")
+            return False
+        return True
 
     def _named_mapped(self) -> bool:
         """Whether the map holds an instance of every named object the goal is placed by (True: none to wait for)."""
@@ -298,19 +305,16 @@ class Navigator:
         """Drive up to `explore_m` towards the view of the last look around that matched best until the
         map holds the named objects, and look around there if it still does not; False when there was
         nowhere to drive."""
-        conf, yaw = max(self._views_here, key=lambda v: v[0])
         names = " and ".join(dict.fromkeys(c.replace("_", " ") for c in self.named_objects.categories))
-        goals = exploration_goals(self.costmap, self.env.pose, yaw, self.policy.explore_m, self.config.goals.max_goal_cost)
-        driven = self._drive_to_look(
-            goals, lambda heat, cand: self._named_mapped(), "exploring towards",
-            lambda cand, res: f"best match {best:.2f}, but no {names} is on the map: exploring {res.length_m:.1f} m "
-                              f"towards the view that matched best (confidence {conf:.2f}) to ({cand.x:.2f}, {cand.y:.2f})")
-        if driven is None:
-            self._event(f"no {names} on the map and nowhere to explore towards the view that matched best", "WARN")
+        if not self._drive_towards_best_view(lambda heat, cand: self._named_mapped(),
+                                             f"best match {best:.2f}, but no {names} is on the map",
+                                             nowhere=f"no {names} on the map and "):
             return False
-        if not self._named_mapped():
+        mapped = self._named_mapped()
+        if not mapped:
             self._look_around(best)
-        self._event(f"explored: the map {'holds' if self._named_mapped() else 'still holds no'} {names}")
+            mapped = self._named_mapped()
+        self._event(f"explored: the map {'holds' if mapped else 'still holds no'} {names}")
         return True
 
     def _look_closer(self, cands: list[GoalCandidate], best: float) -> float:
@@ -643,8 +647,10 @@ class Navigator:
         named objects a goal is placed by)."""
         if self.referents is not None or self.named_objects is not None:
             heats = self.grounder.referent_heatmaps(frame, self._instruction)
-            for layer in {id(x): x for x in (self.referents, self.named_objects) if x is not None}.values():
-                layer.add(frame, heats)
+            if self.referents is not None:
+                self.referents.add(frame, heats)
+            if self.named_objects is not None and self.named_objects is not self.referents:
+                self.named_objects.add(frame, heats)
         self.costmap.update(frame, heat_values, ground)
 
     def candidates(self, exclude: list[tuple[float, float]] = ()) -> list[GoalCandidate]:

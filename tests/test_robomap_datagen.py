@@ -57,3 +57,19 @@ def test_generation_is_deterministic_per_seed():
     b = world_views("random-outdoor", 11, DatagenConfig(views_per_world=4))
     assert [s.text for s in a[1]] == [s.text for s in b[1]]
     assert all(np.array_equal(a[0][k], b[0][k]) for k in a[0])
+
+
+def test_flat_at_adds_at_goals_for_the_flat_areas_in_view():
+    """Without `flat_at`, "at" names solid objects only (what the shipped models were trained on)."""
+    import json
+
+    from mapnav.sim.categories import CATEGORIES
+
+    def at_flat(cfg):
+        _, samples = world_views("random-outdoor", 0, cfg)
+        return [s for s in samples if s.relation == "at"
+                and CATEGORIES[json.loads(s.spec)["objects"][0]].flat]
+
+    assert not at_flat(DatagenConfig(views_per_world=16))
+    found = at_flat(DatagenConfig(views_per_world=16, flat_at=True))
+    assert found and all(s.ground.any() for s in found)

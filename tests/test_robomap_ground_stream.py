@@ -253,3 +253,42 @@ def test_conditioned_training_hears_the_instruction_in_the_text_sides_wording():
     assert heard.instruction_texts(said) == [heard.grounder.conditioning_text(t) for t in said]
     assert heard.instruction_texts(said) == ["free space between the boxes", "free space between the chairs"]
     assert ImageHeatmaps(threads=1).instruction_texts(said) == said
+
+
+def test_the_stream_reads_every_goal_but_at_a_flat_area():
+    from mapnav.robomap.ground_stream import stream_reads
+    from mapnav.tasks.spec import GoalSpec
+
+    def spec(relation, *objects):
+        return GoalSpec(relation=relation, objects=list(objects))
+
+    assert not stream_reads(spec("at", "lawn")) and not stream_reads(spec("at", "rug_2"))
+    assert stream_reads(spec("at", "chair")) and stream_reads(spec("free_space_in", "lawn"))
+    assert stream_reads(spec("near", "lawn")) and stream_reads(spec("at", "grand_piano")) and stream_reads(None)
+
+
+def test_at_the_lawn_the_ground_heatmap_lies_on_the_lawn():
+    """The stream never saw "at" a flat area (its data names `at` for solid objects only) and put this
+    goal beside a lamp post 6 m off; the grounder lifts the image heatmap of the lawn instead, peaking at
+    its confidence like the stream's."""
+    from mapnav.geometry import Pose2D
+    from mapnav.grounding import make_grounder
+    from mapnav.mapping.ground import rasterise
+    from mapnav.sim.catalogue import load_world
+    from mapnav.sim.env import SimEnv
+    from mapnav.tasks.regions import evaluate
+    from mapnav.tasks.spec import GoalSpec
+
+    world = load_world("random-outdoor", 3000106)
+    lawn = world.objects_of("lawn")[0]
+    pose = Pose2D(14.9, -1.3, float(np.arctan2(lawn.xy[1] + 1.3, lawn.xy[0] - 14.9)))
+    g = make_grounder("robomap")
+    with SimEnv(world) as env:
+        env.reset(pose)
+        frame = env.observe()
+    text = "i need you at the lawn"
+    ground = g.predict_ground(frame, text)
+    region = rasterise(evaluate(GoalSpec(relation="at", objects=["lawn"]), world, pose).geometry, ground.T_world_ground)
+    i, j = np.unravel_index(int(np.argmax(ground.values)), ground.values.shape)
+    assert region[i, j], "the ground peak of 'at the lawn' is off the lawn"
+    assert float(ground.values.max()) == pytest.approx(g.predict(frame, text).confidence, abs=1e-4)

@@ -30,6 +30,8 @@ def register(app: typer.Typer) -> None:
         use: str = typer.Option(None, "--use", help="whose world seeds: train (default), val, benchmark, regression"),
         heldout: bool = typer.Option(False, "--heldout", help="the same as --use val (the benchmark's TEST set is "
                                      "made by `mapnav bench grounding`)"),
+        flat_at: bool = typer.Option(False, "--flat-at", help="\"at\" instructions for flat areas too (\"at the lawn\"), "
+                                     "as well as for solid objects"),
         workers: int = typer.Option(2, min=1, help="worker processes; with --backend ray and no address, the "
                                                     "CPUs of the Ray started here"),
         backend: str = typer.Option("local", help="local (worker processes) | ray (one Ray task per shard)"),
@@ -52,7 +54,7 @@ def register(app: typer.Typer) -> None:
         cfg = DatagenConfig(
             worlds=worlds, views_per_world=views, samples_per_view=samples_per_view,
             seed_base=seed_range(use).start + seed_base, use=use, phrasing_split=PHRASINGS_OF_USE[use],
-            split="train" if use == "train" else "val",
+            split="train" if use == "train" else "val", flat_at=flat_at,
         )
         with make_backend(backend, workers, address) as engine:
             counts = generate(out_dir, cfg, workers=workers, backend=engine)

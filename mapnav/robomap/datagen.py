@@ -61,6 +61,7 @@ class DatagenConfig:
     worlds_per_shard: int = 8
     split: str = "train"  # the manifest split the shards are written to ("train" or "val")
     use: str = "train"  # whose world seeds (mapnav.tasks.seeds): train, val, benchmark, regression
+    flat_at: bool = False  # "at" specs for flat areas too ("at the lawn": the patch and 0.6 m round it)
 
 
 def _free_pose(rng: np.random.Generator, world, tries: int = 200):
@@ -94,8 +95,9 @@ def _visible_objects(frame, world) -> dict[str, int]:
             if names.get(int(b)) in known and c >= MIN_OBJECT_PIXELS}
 
 
-def _candidate_specs(world, visible: dict[str, int], frame) -> dict[str, list]:
-    """relation -> goal specs that make sense for this view (their objects are visible)."""
+def _candidate_specs(world, visible: dict[str, int], frame, flat_at: bool = False) -> dict[str, list]:
+    """relation -> goal specs that make sense for this view (their objects are visible); flat_at: "at"
+    names the visible flat areas as well as the solid objects."""
     from mapnav.tasks.spec import GoalSpec
 
     by_cat: dict[str, list[str]] = {}
@@ -121,6 +123,8 @@ def _candidate_specs(world, visible: dict[str, int], frame) -> dict[str, list]:
     for cat in by_cat:
         if world.objects_of(cat)[0].flat:
             out["free_space_in"].append(GoalSpec(relation="free_space_in", objects=[cat]))
+            if flat_at:
+                out["at"].append(GoalSpec(relation="at", objects=[cat]))
     if world.kind == "indoor" and frame.hit.any():
         out["free_space_in"].append(GoalSpec(relation="free_space_in", objects=["room"]))
     if world.paths:
@@ -220,7 +224,7 @@ def world_views(generator: str, seed: int, cfg: DatagenConfig):
             env.reset(pose)
             frame = env.observe()
             visible = _visible_objects(frame, world)
-            specs = {r: list(v) for r, v in _candidate_specs(world, visible, frame).items()}
+            specs = {r: list(v) for r, v in _candidate_specs(world, visible, frame, cfg.flat_at).items()}
             T_world_ground = ground_frame(frame.T_world_cam)
             fi = len(frames)
             made = 0

@@ -33,6 +33,7 @@ from torch import nn
 
 from mapnav.mapping.ground import GROUND_GRID, GroundGrid, Lifter
 from mapnav.robomap.precision import native_bf16
+from mapnav.sim.categories import CATEGORIES
 from mapnav.tasks.spec import RELATIONS
 
 STREAM_RELATIONS = tuple(RELATIONS) + ("unknown",)  # conditioning classes
@@ -266,6 +267,22 @@ def stream_categories(spec) -> list[str]:
     return [c for c in (category_of(n) for n in spec.objects if n != ROOM) if c][:2]
 
 
+def stream_reads(spec) -> bool:
+    """Whether the stream was trained on goals like `spec`: not "at" a flat area ("at the lawn").
+
+    Its training data names `at` only for solid objects, so it learned "at" as the floor beside an
+    object's surface hits; given a lawn, which has none, it puts the goal beside the nearest solid object
+    the heatmap touches (a lamp post 6 m off). The image heatmap of "at the lawn" lies on the lawn itself,
+    which is that goal's region, so the grounder lifts it instead (`RobomapGrounder.ground_from_heatmaps`).
+    """
+    from mapnav.tasks.spec import category_of
+
+    if spec is None or spec.relation != "at":
+        return True
+    cats = [category_of(n) for n in spec.objects]
+    return not all(c in CATEGORIES and CATEGORIES[c].flat for c in cats)
+
+
 def stream_ground(stream: RelationStream, lifter: Lifter, instruction_heat: np.ndarray, spec,
                   object_heat: Callable[[str], np.ndarray], confidence: float | None = None,
                   bf16: bool | None = None, rgb: np.ndarray | None = None) -> np.ndarray:
@@ -298,5 +315,5 @@ def stream_logits(stream: RelationStream, x: torch.Tensor, relation: int, distan
 
 
 __all__ = ["COLOUR_CHANNELS", "IN_CHANNELS", "VIEW_CHANNELS", "lifted_colour", "RelationStream", "STREAM_RELATIONS", "StreamConfig", "coordinate_channels",
-           "ground_values", "inference_bf16", "load_stream", "native_bf16", "region_loss", "relation_index", "save_stream", "stream_categories", "stream_ground", "stream_logits",
+           "ground_values", "inference_bf16", "load_stream", "native_bf16", "region_loss", "relation_index", "save_stream", "stream_categories", "stream_ground", "stream_reads", "stream_logits",
            "stream_inputs"]

@@ -279,9 +279,17 @@ class RobomapGrounder(Grounder):
                              confidence: float | None = None, rgb: np.ndarray | None = None) -> np.ndarray:
         """float32 [rows, cols]: the ground heatmap of one view from its image heatmaps (instruction_heat
         at the view's size; object_heat(category) -> that object's; rgb the view's image): the relation
-        stream's, peaking at `confidence` (None: the instruction heatmap's peak)."""
-        from mapnav.robomap.ground_stream import stream_ground
+        stream's, peaking at `confidence` (None: the instruction heatmap's peak); for a goal the stream
+        was not trained on (`ground_stream.stream_reads`), the instruction heatmap lifted, scaled to peak
+        at `confidence` as well."""
+        from mapnav.robomap.ground_stream import stream_ground, stream_reads
 
+        if not stream_reads(spec):
+            lifted = lifter.lift(instruction_heat)
+            peak = float(lifted.max())
+            if confidence is None or peak <= 0.0:
+                return lifted
+            return (lifted * (float(confidence) / peak)).astype(np.float32)  # peaks at the confidence, as the stream's
         return stream_ground(self.stream, lifter, instruction_heat, spec, object_heat, confidence, rgb=rgb)
 
     def predict_ground(self, view, instruction: str) -> GroundHeatmap | None:

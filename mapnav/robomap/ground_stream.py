@@ -34,7 +34,7 @@ from torch import nn
 from mapnav.mapping.ground import GROUND_GRID, GroundGrid, Lifter
 from mapnav.robomap.precision import native_bf16
 from mapnav.sim.categories import CATEGORIES
-from mapnav.tasks.spec import RELATIONS
+from mapnav.tasks.spec import RELATIONS, ROOM, category_of
 
 STREAM_RELATIONS = tuple(RELATIONS) + ("unknown",)  # conditioning classes
 UNKNOWN_INDEX = len(STREAM_RELATIONS) - 1
@@ -260,8 +260,6 @@ def load_stream(path) -> tuple[RelationStream, dict]:
 def stream_categories(spec) -> list[str]:
     """The categories filling the stream's object slots A and B: the spec's named objects (not the
     room), in order, at most two; none for spec None (words nobody read)."""
-    from mapnav.tasks.spec import ROOM, category_of
-
     if spec is None:
         return []
     return [c for c in (category_of(n) for n in spec.objects if n != ROOM) if c][:2]
@@ -275,8 +273,6 @@ def stream_reads(spec) -> bool:
     the heatmap touches (a lamp post 6 m off). The image heatmap of "at the lawn" lies on the lawn itself,
     which is that goal's region, so the grounder lifts it instead (`RobomapGrounder.ground_from_heatmaps`).
     """
-    from mapnav.tasks.spec import category_of
-
     if spec is None or spec.relation != "at":
         return True
     cats = [category_of(n) for n in spec.objects]

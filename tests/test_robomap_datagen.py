@@ -73,3 +73,28 @@ def test_flat_at_adds_at_goals_for_the_flat_areas_in_view():
     assert not at_flat(DatagenConfig(views_per_world=16))
     found = at_flat(DatagenConfig(views_per_world=16, flat_at=True))
     assert found and all(s.ground.any() for s in found)
+
+
+def test_far_views_face_objects_from_farther_and_name_smaller_ones():
+    """`far_views` poses half the views facing an object from 8 m or more outdoors, and a lower
+    `min_object_pixels` lets the small instances those views show be named."""
+    from mapnav.robomap.datagen import FAR_M, _free_pose
+    from mapnav.sim.generators import GENERATORS
+
+    world = GENERATORS["random-outdoor"](0)
+    rng = np.random.default_rng(0)
+    for _ in range(20):
+        pose = _free_pose(rng, world, far=True)
+        assert pose is not None
+        faced = [np.hypot(o.xy[0] - pose.x, o.xy[1] - pose.y) for o in world.objects
+                 if abs(np.angle(np.exp(1j * (np.arctan2(o.xy[1] - pose.y, o.xy[0] - pose.x) - pose.yaw)))) < 1.25]
+        assert any(FAR_M["outdoor"] <= d <= 25.0 for d in faced)
+
+    def box_areas(cfg):
+        _, samples = world_views("random-outdoor", 0, cfg)
+        return [(s.box[2] - s.box[0]) * (s.box[3] - s.box[1]) if s.box is not None else int(s.mask.sum()) for s in samples
+                if s.relation in ("at", "nearest", "farthest")]
+
+    plain = box_areas(DatagenConfig(views_per_world=12))
+    far = box_areas(DatagenConfig(views_per_world=12, far_views=0.5, min_object_pixels=40))
+    assert far and plain and np.median(far) < 0.7 * np.median(plain)

@@ -162,6 +162,24 @@ def test_a_presence_head_adds_its_term_and_nothing_else(tmp_path, data_dir, enco
     assert 0.3 < first["sim-small-head"] - first["sim-small"] < 1.5
 
 
+def test_init_starts_from_trained_weights_and_refuses_another_architecture(tmp_path, data_dir, encoder):
+    """A fine-tune's first step starts from the init weights: its loss is the trained model's, below a
+    fresh model's; weights of another model are one clear error."""
+    train(_cfg(data_dir, tmp_path / "base", steps=12, loss="softmax_ce"), progress=False, text_encoder=encoder)
+    first = {}
+    for name, kw in (("fresh", {}), ("tuned", {"init": tmp_path / "base" / "final.safetensors"})):
+        train(_cfg(data_dir, tmp_path / name, steps=1, loss="softmax_ce", seed=5, **kw), progress=False,
+              text_encoder=encoder)
+        first[name] = json.loads((tmp_path / name / "metrics.jsonl").read_text().splitlines()[0])["loss"]
+    assert first["tuned"] < first["fresh"] - 0.1
+    with pytest.raises(MapnavError, match="does not match the model being trained"):
+        train(_cfg(data_dir, tmp_path / "other", steps=1, model="sim-small-tokens2",
+                   init=tmp_path / "base" / "final.safetensors"), progress=False, text_encoder=encoder)
+    with pytest.raises(MapnavError, match="init weights not found"):
+        train(_cfg(data_dir, tmp_path / "none", steps=1, init=tmp_path / "none.safetensors"), progress=False,
+              text_encoder=encoder)
+
+
 def test_resume_without_checkpoint_and_missing_weights(tmp_path, data_dir, encoder):
     with pytest.raises(MapnavError, match="nothing to resume"):
         train(_cfg(data_dir, tmp_path / "c"), resume=True, progress=False, text_encoder=encoder)

@@ -32,6 +32,10 @@ def register(app: typer.Typer) -> None:
                                      "made by `mapnav bench grounding`)"),
         flat_at: bool = typer.Option(False, "--flat-at", help="\"at\" instructions for flat areas too (\"at the lawn\"), "
                                      "as well as for solid objects"),
+        far_views: float = typer.Option(0.0, min=0.0, max=1.0, help="share of views facing an object from far "
+                                        "(4 m indoors, 8 m outdoors, or more): far, small instances"),
+        min_object_pixels: int = typer.Option(None, min=1, help="pixels an object needs in a view to be named "
+                                              "there (default 150)"),
         workers: int = typer.Option(2, min=1, help="worker processes; with --backend ray and no address, the "
                                                     "CPUs of the Ray started here"),
         backend: str = typer.Option("local", help="local (worker processes) | ray (one Ray task per shard)"),
@@ -43,7 +47,7 @@ def register(app: typer.Typer) -> None:
 
         from mapnav.backends import TasksFailed, make_backend
         from mapnav.errors import MapnavError
-        from mapnav.robomap.datagen import PHRASINGS_OF_USE, DatagenConfig, generate
+        from mapnav.robomap.datagen import MIN_OBJECT_PIXELS, PHRASINGS_OF_USE, DatagenConfig, generate
         from mapnav.tasks.seeds import seed_range
 
         if heldout and use not in (None, "val"):
@@ -55,6 +59,7 @@ def register(app: typer.Typer) -> None:
             worlds=worlds, views_per_world=views, samples_per_view=samples_per_view,
             seed_base=seed_range(use).start + seed_base, use=use, phrasing_split=PHRASINGS_OF_USE[use],
             split="train" if use == "train" else "val", flat_at=flat_at,
+            far_views=far_views, min_object_pixels=min_object_pixels or MIN_OBJECT_PIXELS,
         )
         with make_backend(backend, workers, address) as engine:
             counts = generate(out_dir, cfg, workers=workers, backend=engine)

@@ -38,6 +38,7 @@ from mapnav.errors import MapnavError
 
 ABSENT_RELATION = "absent"  # the relation name of samples that name nothing in view
 MIN_OBJECT_PIXELS = 150  # an object counts as "in view" above this many pixels (of 224 x 224)
+FAR_M = {"indoor": 4.0, "outdoor": 8.0}  # a far view's faced object is at least this far (m)
 MIN_REGION_PIXELS = 60  # a region label needs at least this many visible pixels
 HELDOUT_SEED_BASE = 1_000_000  # held-out (val / benchmark / regression) worlds use seeds from here; training never does
 VAL_SHARD_BASE = 50_000  # shard numbers of the val split
@@ -62,22 +63,26 @@ class DatagenConfig:
     split: str = "train"  # the manifest split the shards are written to ("train" or "val")
     use: str = "train"  # whose world seeds (mapnav.tasks.seeds): train, val, benchmark, regression
     flat_at: bool = False  # "at" specs for flat areas too ("at the lawn": the patch and 0.6 m round it)
+    far_views: float = 0.0  # share of views facing an object from FAR_M or more (far, small instances)
+    min_object_pixels: int = MIN_OBJECT_PIXELS  # an object is named in a view from this many pixels
 
 
-def _free_pose(rng: np.random.Generator, world, tries: int = 200):
-    """A free robot pose facing one of the world's objects (with noise), or None."""
+def _free_pose(rng: np.random.Generator, world, tries: int = 200, far: bool = False):
+    """A free robot pose facing one of the world's objects (with noise), or None; far: always facing
+    one, from FAR_M of the world's kind or more (None if the world has no free pose that far)."""
     from mapnav.geometry import Pose2D
 
     x0, y0, x1, y1 = world.bounds
     solid = list(world.objects)
+    near = 1.0 if not far else FAR_M[world.kind]
     for _ in range(tries):
         x, y = rng.uniform(x0 + 0.5, x1 - 0.5), rng.uniform(y0 + 0.5, y1 - 0.5)
         if not world.is_free(x, y):
             continue
-        if solid and rng.random() < 0.85:
+        if solid and (far or rng.random() < 0.85):
             o = solid[int(rng.integers(len(solid)))]
             d = math.hypot(o.xy[0] - x, o.xy[1] - y)
-            if d < 1.0 or d > (8.0 if world.kind == "indoor" else 25.0):
+            if d < near or d > (8.0 if world.kind == "indoor" else 25.0):
                 continue
             yaw = math.atan2(o.xy[1] - y, o.xy[0] - x) + rng.normal(0.0, 0.25)
         else:
@@ -86,13 +91,13 @@ def _free_pose(rng: np.random.Generator, world, tries: int = 200):
     return None
 
 
-def _visible_objects(frame, world) -> dict[str, int]:
-    """object id -> visible pixel count, for objects above MIN_OBJECT_PIXELS."""
+def _visible_objects(frame, world, min_pixels: int = MIN_OBJECT_PIXELS) -> dict[str, int]:
+    """object id -> visible pixel count, for objects with at least min_pixels."""
     ids, counts = np.unique(frame.seg[frame.seg >= 0], return_counts=True)
     names = frame.body_names
     known = {o.id for o in world.objects}
     return {names[int(b)]: int(c) for b, c in zip(ids, counts)
-            if names.get(int(b)) in known and c >= MIN_OBJECT_PIXELS}
+            if names.get(int(b)) in known and c >= min_pixels}
 
 
 def _candidate_specs(world, visible: dict[str, int], frame, flat_at: bool = False) -> dict[str, list]:
@@ -218,12 +223,14 @@ def world_views(generator: str, seed: int, cfg: DatagenConfig):
         for _ in range(cfg.views_per_world * cfg.pose_tries):
             if len(frames) >= cfg.views_per_world:
                 break
-            pose = _free_pose(rng, world)
+            far = cfg.far_views > 0 and rng.random() < cfg.far_views
+            pose = _free_pose(rng, world, far=far) if far else None
+            pose = pose or _free_pose(rng, world)
             if pose is None:
                 break
             env.reset(pose)
             frame = env.observe()
-            visible = _visible_objects(frame, world)
+            visible = _visible_objects(frame, world, cfg.min_object_pixels)
             specs = {r: list(v) for r, v in _candidate_specs(world, visible, frame, cfg.flat_at).items()}
             T_world_ground = ground_frame(frame.T_world_cam)
             fi = len(frames)

@@ -3,7 +3,8 @@
 AdamW (0.9, 0.999), weight decay 0.1 on weights (not norms/biases), linear warm-up then cosine decay,
 frozen text encoder (one embedding per distinct text, computed once), photometric augmentation only
 for images (a flip would swap left and right), optional rewording of instructions (`rephrase`),
-bf16 autocast on CUDA only (fp32 on CPU). Checkpoints in OUT/: last.safetensors + last.json (model,
+bf16 autocast on CUDA, and on a CPU that computes bf16 itself when `bf16` (else fp32). `init` starts
+from a trained model's weights (fine-tuning; its config must be the one named). Checkpoints in OUT/: last.safetensors + last.json (model,
 fp32), last.optim.safetensors (AdamW moments) and state.json (step); `resume=True` continues exactly:
 the sample order and the augmentation noise are functions of (seed, step), not of process history.
 Validation: peak-in-region accuracy on the `val` split (present: argmax pixel inside the eval mask;
@@ -51,6 +52,8 @@ class TrainConfig(BaseModel):
     checkpoint_every: int = 250
     refuse_threshold: float = DEFAULT_REFUSE_THRESHOLD  # val monitoring only; the shipped one is calibrated
     out: Path = Path("runs/sim-small")
+    init: Path | None = None  # start from these weights (fine-tuning): a model file of the same config
+    bf16: bool = False  # bf16 autocast on a CPU with bf16 units (AMX / AVX512-BF16); CUDA always autocasts
     ship: Path | None = None  # where the final fp16 model goes (None: OUT/final.safetensors only)
 
     @field_validator("model")
@@ -152,6 +155,19 @@ def build_from_config(cfg: TrainConfig):
     if cfg.fusion is not None:
         mc = replace(mc, backbone=replace(mc.backbone, fusion=cfg.fusion))
     return build_model(mc)
+
+
+def init_from(model: torch.nn.Module, path: Path) -> None:
+    """Load a trained model's weights into `model` (fine-tuning); a file of another architecture is an error."""
+    from mapnav.robomap.model import load_model
+
+    if not path.is_file():
+        raise MapnavError(f"init weights not found: {path}")
+    loaded, _ = load_model(path)
+    try:
+        model.load_state_dict(loaded.state_dict())
+    except RuntimeError as exc:
+        raise MapnavError(f"{path} does not match the model being trained: {str(exc).splitlines()[0]}") from None
 
 
 def make_optimizer(model: torch.nn.Module, cfg: TrainConfig) -> torch.optim.AdamW:
@@ -337,6 +353,8 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True, until: 
     loss_fn = get_loss(cfg.loss)
 
     model = build_from_config(cfg)
+    if cfg.init is not None and not resume:
+        init_from(model, Path(cfg.init))
     tokens = model.text_tokens
     extra, variants = rewordings(list(ds.texts), cfg.rephrase_per_spec, cfg.seed) if cfg.rephrase > 0 else ([], [])
     text_emb = torch.from_numpy(encoder.encode(list(ds.texts) + extra, tokens=tokens))  # [T, (1 + tokens,) 384]
@@ -352,6 +370,9 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True, until: 
         load_optimizer(opt, out / "last.optim.safetensors")
         start = int(json.loads((out / "state.json").read_text())["step"])
     model.to(device).train()
+    from mapnav.robomap.precision import native_bf16
+
+    autocast = device == "cuda" or (cfg.bf16 and native_bf16())
 
     orders: dict[int, np.ndarray] = {}
 
@@ -387,7 +408,7 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True, until: 
             text_ids = batch["text_id"]
             if cfg.rephrase > 0:
                 text_ids = reworded_ids(text_ids, variants, cfg.rephrase, cfg.seed, step)
-            with torch.autocast("cuda", dtype=torch.bfloat16, enabled=device == "cuda"):
+            with torch.autocast(device, dtype=torch.bfloat16, enabled=autocast):
                 logits, presence = model.logits_and_presence(images, text_emb[text_ids].to(device))
             target = batch["target"].to(device)
             loss = loss_fn(logits, target)

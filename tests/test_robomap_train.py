@@ -67,6 +67,12 @@ def test_shipped_recipe_is_the_one_the_shipped_model_was_trained_with():
         assert recipe[key] == shipped.get(key, default), key
 
 
+def test_far_finetune_recipe_starts_from_the_shipped_model_and_ships_nothing():
+    cfg = load_train_config("configs/train/sim-small-far.yaml")
+    assert cfg.init is not None and cfg.init.name == "robomap-sim-small.safetensors" and cfg.init.is_file()
+    assert cfg.ship is None and cfg.bf16 and cfg.model == load_train_config("configs/train/sim-small.yaml").model
+
+
 def test_rewordings_share_a_spec_and_swap_deterministically():
     from mapnav.tasks.phrasings import parse, split_of
 

@@ -74,7 +74,7 @@ def _free_pose(rng: np.random.Generator, world, tries: int = 200, far: bool = Fa
 
     x0, y0, x1, y1 = world.bounds
     solid = list(world.objects)
-    near = 1.0 if not far else FAR_M[world.kind]
+    near = FAR_M[world.kind] if far else 1.0
     for _ in range(tries):
         x, y = rng.uniform(x0 + 0.5, x1 - 0.5), rng.uniform(y0 + 0.5, y1 - 0.5)
         if not world.is_free(x, y):
@@ -224,8 +224,7 @@ def world_views(generator: str, seed: int, cfg: DatagenConfig):
             if len(frames) >= cfg.views_per_world:
                 break
             far = cfg.far_views > 0 and rng.random() < cfg.far_views
-            pose = _free_pose(rng, world, far=far) if far else None
-            pose = pose or _free_pose(rng, world)
+            pose = (_free_pose(rng, world, far=True) if far else None) or _free_pose(rng, world)
             if pose is None:
                 break
             env.reset(pose)

@@ -4,9 +4,10 @@ AdamW (0.9, 0.999), weight decay 0.1 on weights (not norms/biases), linear warm-
 frozen text encoder (one embedding per distinct text, computed once), photometric augmentation only
 for images (a flip would swap left and right), optional rewording of instructions (`rephrase`),
 bf16 autocast on CUDA, and on a CPU that computes bf16 itself when `bf16` (else fp32). `init` starts
-from a trained model's weights (fine-tuning; its config must be the one named). Checkpoints in OUT/: last.safetensors + last.json (model,
-fp32), last.optim.safetensors (AdamW moments) and state.json (step); `resume=True` continues exactly:
-the sample order and the augmentation noise are functions of (seed, step), not of process history.
+from a trained model's weights (fine-tuning; its config must be the one named). Checkpoints in OUT/:
+last.safetensors + last.json (model, fp32), last.optim.safetensors (AdamW moments) and state.json
+(step); `resume=True` continues exactly: the sample order and the augmentation noise are functions of
+(seed, step), not of process history.
 Validation: peak-in-region accuracy on the `val` split (present: argmax pixel inside the eval mask;
 absent: peak < refuse_threshold).
 """
@@ -335,6 +336,7 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True, until: 
     from mapnav.robomap.dataset import GroundingDataset, photometric_augment
     from mapnav.robomap.losses import get_loss, presence_head_loss, presence_loss
     from mapnav.robomap.model import load_model, save_model
+    from mapnav.robomap.precision import native_bf16
     from mapnav.robomap.text import TextEncoder
 
     torch.set_num_threads(2)
@@ -370,8 +372,6 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True, until: 
         load_optimizer(opt, out / "last.optim.safetensors")
         start = int(json.loads((out / "state.json").read_text())["step"])
     model.to(device).train()
-    from mapnav.robomap.precision import native_bf16
-
     autocast = device == "cuda" or (cfg.bf16 and native_bf16())
 
     orders: dict[int, np.ndarray] = {}

@@ -78,7 +78,7 @@ def test_flat_at_adds_at_goals_for_the_flat_areas_in_view():
 def test_far_views_face_objects_from_farther_and_name_smaller_ones():
     """`far_views` poses half the views facing an object from 8 m or more outdoors, and a lower
     `min_object_pixels` lets the small instances those views show be named."""
-    from mapnav.robomap.datagen import FAR_M, _free_pose
+    from mapnav.robomap.datagen import FACED_MAX_M, FAR_M, _free_pose
     from mapnav.sim.generators import GENERATORS
 
     world = GENERATORS["random-outdoor"](0)
@@ -88,7 +88,7 @@ def test_far_views_face_objects_from_farther_and_name_smaller_ones():
         assert pose is not None
         faced = [np.hypot(o.xy[0] - pose.x, o.xy[1] - pose.y) for o in world.objects
                  if abs(np.angle(np.exp(1j * (np.arctan2(o.xy[1] - pose.y, o.xy[0] - pose.x) - pose.yaw)))) < 1.25]
-        assert any(FAR_M["outdoor"] <= d <= 25.0 for d in faced)
+        assert any(FAR_M["outdoor"] <= d <= FACED_MAX_M["outdoor"] for d in faced)
 
     def box_areas(cfg):
         _, samples = world_views("random-outdoor", 0, cfg)

@@ -39,6 +39,7 @@ from mapnav.errors import MapnavError
 ABSENT_RELATION = "absent"  # the relation name of samples that name nothing in view
 MIN_OBJECT_PIXELS = 150  # an object counts as "in view" above this many pixels (of 224 x 224)
 FAR_M = {"indoor": 4.0, "outdoor": 8.0}  # a far view's faced object is at least this far (m)
+FACED_MAX_M = {"indoor": 8.0, "outdoor": 25.0}  # and any view's faced object at most this far (m)
 MIN_REGION_PIXELS = 60  # a region label needs at least this many visible pixels
 HELDOUT_SEED_BASE = 1_000_000  # held-out (val / benchmark / regression) worlds use seeds from here; training never does
 VAL_SHARD_BASE = 50_000  # shard numbers of the val split
@@ -82,7 +83,7 @@ def _free_pose(rng: np.random.Generator, world, tries: int = 200, far: bool = Fa
         if solid and (far or rng.random() < 0.85):
             o = solid[int(rng.integers(len(solid)))]
             d = math.hypot(o.xy[0] - x, o.xy[1] - y)
-            if d < near or d > (8.0 if world.kind == "indoor" else 25.0):
+            if d < near or d > FACED_MAX_M[world.kind]:
                 continue
             yaw = math.atan2(o.xy[1] - y, o.xy[0] - x) + rng.normal(0.0, 0.25)
         else:
